@@ -139,3 +139,24 @@ void emb_occluded8(const emb *e, const float org[3], const float (*dir)[3], floa
 	for (int i = 0; i < n; i++)
 		hit[i] = r.tfar[i] == -INFINITY;
 }
+
+/* Any hits of n (<= 16) rays from one origin in one packet of 16; hit[i] is 0 or 1. */
+void emb_occluded16(const emb *e, const float org[3], const float (*dir)[3], float tmin, const float *tmax,
+		    int n, uint8_t *hit)
+{
+	struct RTCIntersectContext ctx;
+	struct RTCRay16 r __attribute__((aligned(64)));
+	int valid[16] __attribute__((aligned(64)));
+	rtcInitIntersectContext(&ctx);
+	for (int i = 0; i < 16; i++) {
+		int j = i < n ? i : 0;
+		valid[i] = i < n ? -1 : 0;
+		r.org_x[i] = org[0], r.org_y[i] = org[1], r.org_z[i] = org[2];
+		r.dir_x[i] = dir[j][0], r.dir_y[i] = dir[j][1], r.dir_z[i] = dir[j][2];
+		r.tnear[i] = tmin, r.tfar[i] = tmax[j];
+		r.time[i] = 0, r.mask[i] = UINT32_MAX, r.id[i] = 0, r.flags[i] = 0;
+	}
+	rtcOccluded16(valid, e->scene, &ctx, &r);
+	for (int i = 0; i < n; i++)
+		hit[i] = r.tfar[i] == -INFINITY;
+}

@@ -25,5 +25,8 @@ void emb_closest8(const emb *e, const float (*org)[3], const float (*dir)[3], fl
 /* Any hits of n (<= 8) rays from one origin in one packet; hit[i] is 0 or 1. */
 void emb_occluded8(const emb *e, const float org[3], const float (*dir)[3], float tmin, const float *tmax,
 		   int n, uint8_t *hit);
+/* Any hits of n (<= 16) rays from one origin in one packet of 16; hit[i] is 0 or 1. */
+void emb_occluded16(const emb *e, const float org[3], const float (*dir)[3], float tmin, const float *tmax,
+		    int n, uint8_t *hit);
 
 #endif

@@ -29,3 +29,32 @@ clean-bench-quick:
 	rm -rf bench-quick
 
 .PHONY: bench bench-quick clean-bench-quick
+
+# Ray benchmarks against Embree 3 (libembree-dev; penumbra itself never links
+# it), built on demand: `make bench-rays` runs bench/rays-embree (the BVH's
+# rays, see bench/rays.c) on the fetched meshes, `make bench-stoch` runs
+# bench/stoch-rays (the stochastic mode end to end against Embree casting the
+# same shadow rays, see bench/stoch_rays.c) on scenes/armadillo.scn.
+# BENCH_THREADS sets their threads (default 2).
+EXTRA_DIST += bench/rays.c bench/stoch_rays.c bench/embree_rays.c bench/embree_rays.h
+BENCH_THREADS = 2
+BENCH_EMBREE_CC = $(CC) -std=c11 -O2 $(WARN_CFLAGS) -D_POSIX_C_SOURCE=200809L -I$(srcdir)/src -I$(srcdir)/bench
+BENCH_EMBREE_LIBS = libpenumbra.a -lembree3 $(EXR_LIBS) $(PNG_LIBS) $(LIBS)
+
+bench/rays-embree$(EXEEXT): $(srcdir)/bench/rays.c $(srcdir)/bench/embree_rays.c libpenumbra.a
+	@$(MKDIR_P) bench
+	$(BENCH_EMBREE_CC) -DHAVE_EMBREE -o $@ $(srcdir)/bench/rays.c $(srcdir)/bench/embree_rays.c $(BENCH_EMBREE_LIBS)
+
+bench/stoch-rays$(EXEEXT): $(srcdir)/bench/stoch_rays.c $(srcdir)/bench/embree_rays.c libpenumbra.a
+	@$(MKDIR_P) bench
+	$(BENCH_EMBREE_CC) -o $@ $(srcdir)/bench/stoch_rays.c $(srcdir)/bench/embree_rays.c $(BENCH_EMBREE_LIBS)
+
+bench-rays: bench/rays-embree$(EXEEXT)
+	bench/rays-embree$(EXEEXT) -t $(BENCH_THREADS) $(srcdir)/models/armadillo.off $(srcdir)/models/bunny00.off \
+		$(srcdir)/models/refined_elephant.off $(srcdir)/models/ChineseDragon-10kv.off
+
+bench-stoch: bench/stoch-rays$(EXEEXT)
+	bench/stoch-rays$(EXEEXT) -t $(BENCH_THREADS) $(srcdir)/scenes/armadillo.scn
+
+CLEANFILES += bench/rays-embree$(EXEEXT) bench/stoch-rays$(EXEEXT)
+.PHONY: bench-rays bench-stoch

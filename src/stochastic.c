@@ -438,12 +438,21 @@ static inline void fan_coords(const fan_tri *f, size_t count, const shade_point 
 		*r = 0.5 * v, *s = lu - *r;
 }
 
+/* Any-hit tests of n rays from org through the own BVH or the caller's tracer. */
+static int stoch_cast(const stoch_worker *w, v3 org, double tmin, const v3 *dirs, const double *tmax, int n,
+		      uint8_t *hit)
+{
+	if (w->o.trace)
+		return w->o.trace(w->o.trace_ctx, org, tmin, dirs, tmax, n, hit);
+	return bvh_occluded_shared(w->b, org, tmin, dirs, tmax, n, hit);
+}
+
 /* Traces the batch's rays and adds the unblocked samples' worth to *acc. */
 static void batch_flush(stoch_worker *w, ray_batch *rb, stoch_sums *acc)
 {
 	if (rb->n == 0)
 		return;
-	acc->blocked += (uint64_t)bvh_occluded_shared(w->b, rb->org, rb->tmin, rb->dir, rb->tmax, rb->n, rb->hit);
+	acc->blocked += (uint64_t)stoch_cast(w, rb->org, rb->tmin, rb->dir, rb->tmax, rb->n, rb->hit);
 	for (int i = 0; i < rb->n; i++) {
 		acc->f_all += rb->f[i];
 		if (!rb->hit[i]) {
@@ -617,8 +626,10 @@ static void stoch_shade_point_light(stoch_worker *w, const scene_light *l, const
 		return;
 	v3 org = v3_madd(pt->p, pt->ng, w->lift), d = v3_sub(l->centre, org);
 	double len = v3_len(d);
-	bvh_ray r = { org, v3_scale(d, 1 / len), w->tmin, len * STOCH_TMAX };
-	bool blocked = bvh_occluded(w->b, &r);
+	v3 dir = v3_scale(d, 1 / len);
+	double tmax = len * STOCH_TMAX;
+	uint8_t hit;
+	bool blocked = stoch_cast(w, org, w->tmin, &dir, &tmax, 1, &hit) > 0;
 	w->st.shadow_rays++;
 	w->st.occluded += blocked;
 	res->e = blocked ? 0 : res->e_free;

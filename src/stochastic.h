@@ -15,11 +15,20 @@ typedef enum stoch_estimator {
 	STOCH_RATIO        /* analytic unshadowed irradiance times sampled visibility */
 } stoch_estimator;
 
+/* A shadow-ray caster with bvh_occluded_shared's contract: any-hit tests of
+ * the n rays org + t*dirs[i], tmin < t < tmax[i]; sets hit[i] to 0 or 1 and
+ * returns the number blocked. Lets a benchmark cast the very rays of a render
+ * through another ray tracer; called from the render's threads at once. */
+typedef int (*stoch_trace_fn)(void *ctx, v3 org, double tmin, const v3 *dirs, const double *tmax, int n,
+			      uint8_t *hit);
+
 /* Settings of a stochastic render. */
 typedef struct stoch_opts {
 	int samples;       /* per point and light; 0: the light's N1 x N2, else 32 */
 	stoch_estimator estimator;
 	uint64_t seed;
+	stoch_trace_fn trace; /* NULL: the own BVH (bvh_occluded_shared) */
+	void *trace_ctx;
 } stoch_opts;
 
 /* Counters for --stats. */

@@ -74,7 +74,7 @@ static size_t setup(scene *s, const occluders *oc, size_t *li, shade_point *pts,
 static void render(const scene *s, const bvh *b, size_t li, stoch_estimator est, int n, uint64_t seed,
 		   const shade_point *pts, size_t npts, double *e)
 {
-	stoch_opts o = { n, est, seed };
+	stoch_opts o = { n, est, seed, NULL, NULL };
 	stoch_worker *w = stoch_worker_new(s, b, &o);
 	shade_result *r = malloc(npts * sizeof *r);
 	if (!w || !r || fx_shade(w, li, pts, npts, r) != 0) {

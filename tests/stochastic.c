@@ -18,7 +18,7 @@ static const char *const est_name[] = { "area", "solid-angle", "ratio" };
 /* A worker for scene s with the given estimator, sample count and seed. */
 static stoch_worker *worker(const scene *s, const bvh *b, stoch_estimator e, int n, uint64_t seed)
 {
-	stoch_opts o = { n, e, seed };
+	stoch_opts o = { n, e, seed, NULL, NULL };
 	stoch_worker *w = stoch_worker_new(s, b, &o);
 	if (!w) {
 		printf("Bail out! stoch_worker_new failed\n");
@@ -397,6 +397,62 @@ static void test_counts(void)
 	scene_free(&s);
 }
 
+/* A caller's ray caster: the own BVH's answers, counting the rays cast, or everything blocked. */
+typedef struct counting_tracer {
+	const bvh *b;
+	bool block_all;
+	uint64_t rays, calls;
+} counting_tracer;
+
+/* The stoch_trace_fn of counting_tracer. */
+static int count_trace(void *ctx, v3 org, double tmin, const v3 *dirs, const double *tmax, int n, uint8_t *hit)
+{
+	counting_tracer *c = ctx;
+	c->rays += (uint64_t)n;
+	c->calls++;
+	if (!c->block_all)
+		return bvh_occluded_shared(c->b, org, tmin, dirs, tmax, n, hit);
+	memset(hit, 1, (size_t)n);
+	return n;
+}
+
+/* The stochastic mode casts every shadow ray through the caller's tracer when given one. */
+static void test_tracer(void)
+{
+	enum { NPTS = 32 };
+	scene s;
+	size_t li;
+	penumbra_scene(&s, &li);
+	bvh *b = build(&s);
+	shade_point pts[NPTS];
+	for (int i = 0; i < NPTS; i++)
+		pts[i] = fx_point(v3_make(-1.1 + 2.2 * i / NPTS, 0.03 * (i % 5), 0), UP, UP, (uint32_t)(7 + 11 * i));
+	shade_result own[NPTS], via[NPTS], dark[NPTS];
+	stoch_worker *w = worker(&s, b, STOCH_AREA, 48, 5);
+	fx_shade(w, li, pts, NPTS, own);
+	stoch_stats st = { 0 };
+	stoch_stats_add(w, &st);
+	stoch_worker_free(w);
+	counting_tracer ct = { b, false, 0, 0 };
+	stoch_opts o = { 48, STOCH_AREA, 5, count_trace, &ct };
+	w = stoch_worker_new(&s, b, &o);
+	fx_shade(w, li, pts, NPTS, via);
+	tap_ok(same(own, via, NPTS) && ct.rays == st.shadow_rays && ct.rays > 0,
+	       "a tracer given through stoch_opts casts all %llu rays (in %llu calls), same bits as the own BVH",
+	       (unsigned long long)ct.rays, (unsigned long long)ct.calls);
+	stoch_worker_free(w);
+	ct.block_all = true;
+	w = stoch_worker_new(&s, b, &o);
+	fx_shade(w, li, pts, NPTS, dark);
+	int lit = 0;
+	for (int i = 0; i < NPTS; i++)
+		lit += dark[i].e != 0 || dark[i].visible != 0;
+	tap_ok(lit == 0 && own[0].e > 0, "a tracer that blocks every ray leaves all %d points dark (%d lit)", NPTS, lit);
+	stoch_worker_free(w);
+	bvh_free(b);
+	scene_free(&s);
+}
+
 /* Bad input: a light index out of range fails; non-finite points give zeros. */
 static void test_bad_input(void)
 {
@@ -432,6 +488,7 @@ int main(void)
 	test_contact("turned, far from the origin", &far);
 	test_point_light();
 	test_counts();
+	test_tracer();
 	test_bad_input();
 	return tap_done();
 }
