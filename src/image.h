@@ -33,6 +33,7 @@ typedef struct img {
 typedef struct img_write_opts {
 	bool half;       /* EXR: half floats instead of 32-bit floats */
 	double exposure; /* EV applied before 8-bit quantisation (PNG) */
+	int threads;     /* EXR: chunks compressed in parallel (0 or 1: one thread) */
 } img_write_opts;
 
 /* Allocates a zeroed image with the given channels; NULL when out of memory

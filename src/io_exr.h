@@ -8,7 +8,8 @@
 
 /* Writes im as a scanline, ZIP-compressed EXR to the open file fd (from its start):
  * R G B always, then V, albedo.R/G/B, N.X/Y/Z and Z for the channels im holds;
- * 32-bit floats, or halves with o->half. 0, or -1 with a message in err. */
+ * 32-bit floats, or halves with o->half. Chunks are compressed in o->threads
+ * threads; the bytes do not depend on their number. 0, or -1 with a message in err. */
 int io_exr_write(const img *im, int fd, const img_write_opts *o, char *err, size_t errlen);
 
 /* Reads the first part of a scanline EXR file. With channel NULL: R G B (or Y

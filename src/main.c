@@ -559,6 +559,7 @@ int main(int argc, char **argv)
 		return rc < 0 ? PN_EXIT_OK : rc;
 	if (!a.ro.threads)
 		a.ro.threads = pool_cpu_count();
+	a.wo.threads = a.ro.threads;
 	rc = a.compare ? main_compare(&a) : main_run(&a);
 	if (rc == PN_EXIT_INTERRUPTED && !a.quiet)
 		fprintf(stderr, "penumbra: interrupted; no output written\n");

@@ -191,6 +191,69 @@ static void test_exr(bool half)
 	img_free(im);
 }
 
+/* The bytes of a whole file into *len (malloc'd), NULL when it cannot be read. */
+static unsigned char *file_bytes(const char *file, size_t *len)
+{
+	FILE *f = fopen(file, "rb");
+	unsigned char *buf = NULL;
+	long n = -1;
+	if (f && fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 && fseek(f, 0, SEEK_SET) == 0 &&
+	    (buf = malloc((size_t)n + 1)) && fread(buf, 1, (size_t)n, f) != (size_t)n) {
+		free(buf);
+		buf = NULL;
+	}
+	if (f)
+		fclose(f);
+	*len = n < 0 ? 0 : (size_t)n;
+	return buf;
+}
+
+/* Chunks compressed in 1, 2, 3 or 8 threads (one round of chunks or several,
+ * a last chunk of fewer lines) give the same bytes, which read back exactly. */
+static void test_exr_threads(bool half)
+{
+	enum { TW = 61, TH = 403 }; /* 26 chunks of 16 lines, the last of 3 */
+	static const int threads[] = { 1, 2, 3, 8 };
+	unsigned every = IMG_RGB | IMG_VIS | IMG_ALBEDO | IMG_NORMAL | IMG_DEPTH;
+	img *im = img_new(TW, TH, every);
+	for (int i = 0; i < TW * TH * 3; i++) {
+		im->rgb[i] = (float)(i % 977 < 300 ? 0.25 : hash01(i));
+		im->albedo[i] = (float)hash01(i + 7);
+		im->normal[i] = (float)(2 * hash01(i + 11) - 1);
+	}
+	for (int i = 0; i < TW * TH; i++)
+		im->vis[i] = (float)hash01(i + 13), im->depth[i] = (float)(1 + 100 * hash01(i + 17));
+	char err[512], file[256];
+	unsigned char *first = NULL;
+	size_t first_len = 0;
+	int differ = 0, wrote = 0;
+	for (size_t k = 0; k < sizeof threads / sizeof threads[0]; k++) {
+		img_write_opts o = { .half = half, .threads = threads[k] };
+		snprintf(file, sizeof file, "%s", in_dir("threads.exr"));
+		wrote += img_write(im, file, &o, err, sizeof err) == 0;
+		size_t len;
+		unsigned char *got = file_bytes(file, &len);
+		if (!first)
+			first = got, first_len = len;
+		else
+			differ += !got || len != first_len || memcmp(got, first, len) != 0, free(got);
+	}
+	tap_ok(wrote == 4 && differ == 0 && first_len > 0,
+	       "EXR %s %dx%d: the same %zu bytes from 1, 2, 3 and 8 threads (%d differ)", half ? "half" : "float",
+	       TW, TH, first_len, differ);
+	img *back = img_read(file, NULL, err, sizeof err);
+	int bad = back ? count_off(back->rgb, im->rgb, TW * TH * 3, half) +
+				 count_off(back->albedo, im->albedo, TW * TH * 3, half) +
+				 count_off(back->normal, im->normal, TW * TH * 3, half) +
+				 count_off(back->vis, im->vis, TW * TH, half) + count_off(back->depth, im->depth, TW * TH, half)
+		       : -1;
+	tap_ok(bad == 0, "EXR %s from 8 threads reads back %s (%d off)", half ? "half" : "float",
+	       half ? "to half precision" : "exactly", bad);
+	img_free(back);
+	free(first);
+	img_free(im);
+}
+
 /* An EXR of RGB only has exactly R G B, and img_read names missing channels. */
 static void test_exr_channels(void)
 {
@@ -638,6 +701,8 @@ int main(void)
 	test_basics();
 	test_exr(false);
 	test_exr(true);
+	test_exr_threads(false);
+	test_exr_threads(true);
 	test_exr_channels();
 	test_png(0);
 	test_png(-1.5);
