@@ -94,7 +94,8 @@ tap_check "lights-01 and lights-04 have the same triangles" \
 tap_check "four lights cast more shadow rays than one, at most 32 per pixel and light" \
 	holds 'a > 0 && b > a && b <= 4 * 32 * p' -v a="$(col lights-01 stochastic area 32 16)" \
 	-v b="$(col lights-04 stochastic area 32 16)" -v p="$pixels"
-tap_check "lightsize-050 and -200 rendered" [ -n "$(col lightsize-050 exact - 0 10)" ] && [ -n "$(col lightsize-200 exact - 0 10)" ]
+size050=$(col lightsize-050 exact - 0 10) size200=$(col lightsize-200 exact - 0 10)
+tap_result "$([ -n "$size050" ] && [ -n "$size200" ]; echo $?)" "lightsize-050 and -200 rendered"
 
 # Meshes: a scene is measured, or skipped with a message naming the fix.
 if [ -f "$top_srcdir/models/armadillo.off" ]; then
