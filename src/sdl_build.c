@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "camera.h"
 #include "light.h"
 #include "sdl_build.h"
 #include "sdl_state.h"
@@ -566,6 +567,13 @@ void build_camera(sdl_state *P, scene_camera *c, const diag_loc *at)
 {
 	if (!c)
 		return;
+	cam ready;
+	char why[160];
+	if (cam_init(&ready, c, 1, 1, why, sizeof why) < 0) {
+		ERR(P, at, "%s", why); /* the image size does not make a camera degenerate */
+		free(c);
+		return;
+	}
 	if (P->build.camera_seen)
 		diag_warning(&P->diag, at, "a second camera replaces the first one");
 	P->build.camera_seen = true;

@@ -1034,6 +1034,38 @@ static bool count_iteration(sdl_state *P, lex_cond *c)
 	return true;
 }
 
+/* Evaluates the condition of the #while at L->dir_at; true when it holds. A
+ * condition that holds and reads no identifier holds for ever (there is no
+ * #break): a fatal error at once. */
+static bool while_holds(sdl_state *P)
+{
+	lex_state *L = L_OF(P);
+	L->cond_ok = false;
+	P->syms.read_stamp = 0;
+	if (nested(P, TK_START_COND, DIR_WHILE) != 0 || !L->cond_ok || !L->cond_value)
+		return false;
+	if (P->syms.read_stamp == 0) {
+		diag_fatal(&P->diag, &L->dir_at, PN_EXIT_SCENE,
+			   "the #while loop never ends: its condition is true and reads no identifier");
+		return false;
+	}
+	return true;
+}
+
+/* Remembers the symbol table's counters when the condition of #while c held. */
+static void while_note(sdl_state *P, lex_cond *c)
+{
+	c->stamps = P->syms.stamps;
+	c->drops = P->syms.drops;
+}
+
+/* True when the last iteration of #while c made, changed and dropped no
+ * binding: the next ones would repeat it for ever (nothing else has state). */
+static bool while_endless(const sdl_state *P, const lex_cond *c)
+{
+	return P->syms.stamps == c->stamps && P->syms.drops == c->drops;
+}
+
 /* True when the #for variable is within the loop's range. */
 static bool for_continues(double x, double end, double step)
 {
@@ -1047,7 +1079,7 @@ static void loop_end(sdl_state *P, lex_cond *c)
 	if (!count_iteration(P, c))
 		return;
 	if (c->kind == DIR_FOR) {
-		const sym_binding *b = sym_lookup(c->var);
+		const sym_binding *b = sym_lookup(&P->syms, c->var);
 		if (!b || b->val.type != VAL_FLOAT) {
 			diag_error(&P->diag, &c->at, PN_EXIT_SCENE, "the #for variable '%s' is no longer a float",
 				   c->var->name);
@@ -1063,11 +1095,17 @@ static void loop_end(sdl_state *P, lex_cond *c)
 		rewind_to(P, c->resume, c->line, c->col);
 		return;
 	}
+	if (while_endless(P, c)) {
+		diag_fatal(&P->diag, &c->at, PN_EXIT_SCENE,
+			   "the #while loop never ends: an iteration changed no identifier");
+		return;
+	}
 	rewind_to(P, c->resume, c->line, c->col);
 	L->dir_at = c->at;
-	L->cond_ok = false;
-	if (nested(P, TK_START_COND, DIR_WHILE) == 0 && L->cond_ok && L->cond_value)
+	if (while_holds(P)) {
+		while_note(P, c);
 		return;
+	}
 	pop_cond(P);
 	skip_branch(P, false);
 }
@@ -1119,14 +1157,14 @@ static void do_while(sdl_state *P, const diag_loc *at)
 	lex_source *s = L->top;
 	const char *resume = scn_position(L->scanner);
 	int line = s->line, col = s->col;
-	L->cond_ok = false;
-	if (nested(P, TK_START_COND, DIR_WHILE) == 0 && L->cond_ok && L->cond_value) {
+	if (while_holds(P)) {
 		push_cond(P, DIR_WHILE, at);
 		lex_cond *c = open_cond(P);
 		if (c) {
 			c->resume = resume;
 			c->line = line;
 			c->col = col;
+			while_note(P, c);
 		}
 		return;
 	}
@@ -1336,7 +1374,7 @@ void lex_ifdef(sdl_state *P, sym *s)
 {
 	lex_state *L = L_OF(P);
 	L->cond_ok = true;
-	L->cond_value = sym_lookup(s) != NULL;
+	L->cond_value = sym_lookup(&P->syms, s) != NULL;
 }
 
 /* #for (I, start, end [, step]): sets I and opens the loop when it runs. */

@@ -53,6 +53,7 @@ typedef struct lex_cond {
 	struct sym *var;         /* #for: the variable, the end and the step */
 	double end, step;
 	unsigned long iterations;
+	unsigned long stamps, drops; /* #while: the symbol table's counters when its condition last held */
 } lex_cond;
 
 /* A string literal already decoded: where it is in a file's text, its copy. */

@@ -542,7 +542,7 @@ sdl_obj *obj_union_add(sdl_state *P, sdl_obj *u, sdl_obj *child)
 /* object { Name ... }. */
 sdl_obj *obj_ref_named(sdl_state *P, sym *s, const diag_loc *s_at, const diag_loc *kw)
 {
-	const sym_binding *b = sym_lookup(s);
+	const sym_binding *b = sym_lookup(&P->syms, s);
 	if (!b) {
 		val_named(P, s, s_at);
 		return NULL;

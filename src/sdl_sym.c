@@ -100,10 +100,15 @@ sym *sym_intern(sym_table *t, const char *name, size_t len)
 	return s;
 }
 
-/* The visible binding of s. */
-const sym_binding *sym_lookup(const sym *s)
+/* The visible binding of s, noting its stamp. */
+const sym_binding *sym_lookup(sym_table *t, const sym *s)
 {
-	return s && s->nb ? &s->b[s->nb - 1] : NULL;
+	if (!s || !s->nb)
+		return NULL;
+	const sym_binding *b = &s->b[s->nb - 1];
+	if (b->stamp > t->read_stamp)
+		t->read_stamp = b->stamp;
+	return b;
 }
 
 /* Opens a local scope. */
@@ -117,8 +122,10 @@ void sym_pop_scope(sym_table *t)
 {
 	while (t->nlog > 0 && t->log[t->nlog - 1].level == t->level) {
 		sym *s = t->log[--t->nlog].s;
-		if (s->nb > 0 && s->b[s->nb - 1].level == t->level)
+		if (s->nb > 0 && s->b[s->nb - 1].level == t->level) {
 			binding_clear(&s->b[--s->nb]);
+			t->drops++;
+		}
 	}
 	if (t->level > 0)
 		t->level--;
@@ -128,6 +135,7 @@ void sym_pop_scope(sym_table *t)
 static void bind(sdl_state *P, sym *s, sym_binding *nb)
 {
 	sym_table *t = &P->syms;
+	nb->stamp = ++t->stamps;
 	unsigned i = s->nb;
 	while (i > 0 && s->b[i - 1].level > nb->level)
 		i--;
@@ -194,7 +202,7 @@ void sym_declare_value(sdl_state *P, sym *s, const diag_loc *at, const sdl_value
 	(void)at;
 	sym_binding b = { .level = declare_level(P), .val = *v };
 	if (v->type == VAL_OBJECT || v->type == VAL_TRANSFORM) {
-		const sym_binding *src = sym_lookup(v->u.sym);
+		const sym_binding *src = sym_lookup(&P->syms, v->u.sym);
 		if (!src || src->val.type != v->type) {
 			b.val = val_error();
 		} else if (v->type == VAL_OBJECT) {
@@ -245,4 +253,5 @@ void sym_undef(sdl_state *P, sym *s, const diag_loc *at)
 		return;
 	}
 	binding_clear(&s->b[--s->nb]);
+	P->syms.drops++;
 }

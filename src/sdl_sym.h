@@ -15,6 +15,7 @@ struct sdl_obj;
 /* One value bound to an identifier in one scope. */
 typedef struct sym_binding {
 	int level;              /* scope: 0 is global */
+	unsigned long stamp;    /* when it was made: later bindings have larger stamps */
 	sdl_value val;          /* the value (for objects and transforms: its kind) */
 	struct sdl_obj *obj;    /* a declared object (one reference) */
 	xf *xfm;                /* a declared transform */
@@ -45,6 +46,9 @@ typedef struct sym_table {
 	int level;              /* the innermost scope */
 	sym_undo *log;
 	size_t nlog, caplog;
+	unsigned long stamps;      /* bindings made so far (the last stamp given) */
+	unsigned long drops;       /* bindings dropped so far (#undef, the end of a scope) */
+	unsigned long read_stamp;  /* the largest stamp looked up since it was last zeroed */
 } sym_table;
 
 /* Sets up an empty table. */
@@ -55,8 +59,9 @@ void sym_free(sym_table *t);
 sym *sym_intern(sym_table *t, const char *name, size_t len);
 /* The identifier called name[0 .. len) when it exists, else NULL. */
 sym *sym_find(const sym_table *t, const char *name, size_t len);
-/* The visible binding of s, or NULL when s is not declared. */
-const sym_binding *sym_lookup(const sym *s);
+/* The visible binding of s, or NULL when s is not declared; notes its stamp
+ * in t->read_stamp (so a #while knows whether its condition reads anything). */
+const sym_binding *sym_lookup(sym_table *t, const sym *s);
 /* Opens and closes a local scope (an include file). */
 void sym_push_scope(sym_table *t);
 void sym_pop_scope(sym_table *t);

@@ -88,7 +88,7 @@ static sdl_value checked(sdl_state *P, sdl_value r, const diag_loc *at, const ch
 /* The value of a declared identifier. */
 sdl_value val_named(sdl_state *P, sym *s, const diag_loc *at)
 {
-	const sym_binding *b = sym_lookup(s);
+	const sym_binding *b = sym_lookup(&P->syms, s);
 	if (b) {
 		sdl_value v = b->val;
 		if (v.type == VAL_OBJECT || v.type == VAL_TRANSFORM)
@@ -600,7 +600,7 @@ xf *val_matrix(sdl_state *P, obj_list *nums, const diag_loc *at)
 /* transform Name. */
 xf *val_transform_named(sdl_state *P, sym *s, const diag_loc *at)
 {
-	const sym_binding *b = sym_lookup(s);
+	const sym_binding *b = sym_lookup(&P->syms, s);
 	if (b && b->xfm)
 		return xf_new(P, *b->xfm);
 	if (b) {

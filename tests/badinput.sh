@@ -108,6 +108,9 @@ brackets   | 3 | ^brackets.scn:1:1: error: unexpected '"'{'"' | | brackets.scn
 recursive  | 3 | self.inc:1:10: error: include cycle: '"'self.inc'"' is already being read | | recursive.scn
 deep-inc   | 6 | error: #include nested more than 64 deep | | deep.scn
 while      | 6 | ^while.scn:2:1: error: the #while loop ran more than 1000000 times (the limit) | | while.scn
+while-true | 3 | ^while-true.scn:3:1: error: the #while loop never ends: its condition is true and reads no identifier | | while-true.scn
+while-stuck | 3 | ^while-stuck.scn:3:1: error: the #while loop never ends: an iteration changed no identifier | | while-stuck.scn
+while-late | 0 | ^while-late: 5 iterations | | while-late.scn
 infinite   | 3 | ^inf.scn:1:21: error: number too large: 1e999 | | inf.scn
 nan        | 3 | ^nan.scn:1:26: error: sqrt of a negative number (-1) | | nan.scn
 exp        | 3 | ^exp.scn:1:21: error: exp is not a finite number (overflow) | | exp.scn
@@ -121,7 +124,12 @@ no-include | 4 | ^noinc.scn:2:10: error: cannot find include file '"'no such fil
 inc-dir    | 4 | cannot read include file '"'.'"': not a regular file | | incdir.scn
 error-dir  | 3 | ^error.scn:2:1: error: #error: stop here | | error.scn
 many       | 3 | penumbra: too many errors (20); stopping | | many.scn
-camera     | 3 | camera location and look_at must be different points | | camera.scn
+camera     | 3 | ^camera.scn:1:1: error: camera location and look_at must be different points | | camera.scn
+cam-angle0 | 3 | ^cam-angle0.scn:2:46: error: the camera angle must be between 0 and 180 degrees, got 0 | | cam-angle0.scn
+cam-angle180 | 3 | ^cam-angle180.scn:5:9: error: the camera angle must be between 0 and 180 degrees, got 180 | | cam-angle180.scn
+cam-up     | 3 | ^cam-up.scn:2:1: error: camera up must not be parallel to direction | | cam-up.scn
+cam-plane  | 3 | ^cam-plane.scn:2:3: error: camera right, up and direction must not lie in one plane | | cam-plane.scn
+cam-check  | 3 | ^camera.scn:1:1: error: camera location and look_at must be different points | | --check camera.scn
 # Lights and geometry
 zero-area  | 3 | the axes of the area light are parallel or zero: it has no area | | parallel.scn
 collinear  | 3 | ^collinear.scn:2:1: error: the polygon_light has no area | | collinear.scn
