@@ -311,6 +311,29 @@ static void k_primary(const bench *bn, size_t begin, size_t end, uint64_t *rays,
 	*rays += end - begin;
 }
 
+/* Primary rays through penumbra's bvh_closest_shared, 16 consecutive pixels
+ * at a time (they share the camera's origin; any that does not is traced alone). */
+static void k_primary_shared(const bench *bn, size_t begin, size_t end, uint64_t *rays, uint64_t *yes)
+{
+	v3 dirs[16];
+	double tmax[16];
+	bvh_hit h[16];
+	uint8_t found[16];
+	for (size_t i = begin; i < end; i += 16) {
+		int n = end - i < 16 ? (int)(end - i) : 16, m = 0;
+		v3 org = bn->prim[i].org;
+		for (int k = 0; k < n; k++) {
+			const bvh_ray *r = &bn->prim[i + k];
+			if (r->org.x == org.x && r->org.y == org.y && r->org.z == org.z && r->tmin == bn->prim[i].tmin)
+				dirs[m] = r->dir, tmax[m++] = r->tmax;
+			else
+				*yes += bvh_closest(bn->b, r, &h[0]);
+		}
+		*yes += (uint64_t)bvh_closest_shared(bn->b, org, bn->prim[i].tmin, dirs, tmax, m, h, found);
+	}
+	*rays += end - begin;
+}
+
 /* Shadow rays, one bvh_occluded each. */
 static void k_shadow_single(const bench *bn, size_t begin, size_t end, uint64_t *rays, uint64_t *yes)
 {
@@ -623,6 +646,7 @@ static void bench_rays(bench *bn, const opts *o)
 	ref = fmax(e1, e8);
 #endif
 	bench_kernel(bn, o, "primary closest", "penumbra bvh_closest", k_primary, bn->npix, 0, ref);
+	bench_kernel(bn, o, "primary closest", "penumbra bvh_closest_shared", k_primary_shared, bn->npix, 0, ref);
 #ifdef HAVE_EMBREE
 	e1 = bench_kernel(bn, o, shadow, "Embree rtcOccluded1", e_shadow1, bn->npix, 1, 0);
 	e8 = bench_kernel(bn, o, shadow, "Embree rtcOccluded8", e_shadow8, bn->npix, 1, 0);

@@ -283,15 +283,6 @@ static v3 tri_vertex(const bvh *b, uint32_t tri, int k)
 /* Ray origin or direction, scaled like tri_vertex. */
 static v3 ray_vector(const bvh *b, v3 a) { return b->plain ? a : v3_scale(a, b->scale); }
 
-/* The ray parameter (user units) where r meets the plane of scene triangle
- * tri, in double. */
-static double plane_t(const bvh *b, uint32_t tri, const bvh_ray *r)
-{
-	v3 p0 = tri_vertex(b, tri, 0);
-	v3 n = v3_cross(v3_sub(tri_vertex(b, tri, 1), p0), v3_sub(tri_vertex(b, tri, 2), p0));
-	return v3_dot(n, v3_sub(p0, ray_vector(b, r->org))) / v3_dot(n, ray_vector(b, r->dir));
-}
-
 /* The error bands of float hits on the lanes of bl: REFINE_REL times the
  * magnitude of the origin's and of each triangle's coordinates. */
 static inline f4 block_band(const bvh_tri4 *bl, const ray_org *ro)
@@ -479,10 +470,11 @@ static void packet_frustum(packet *pk, float fmin, float fmax)
 }
 
 /* Sets up packet pk from the n (<= PACKET) rays from origin org (prepared
- * as ro). Rays that cannot hit anything start decided (not blocked); rays
- * much shorter than the others are left out and traced alone into hit[]. */
-static void packet_init(const bvh *b, const ray_org *ro, v3 org, double tmin, const v3 *dirs,
-			const double *tmax, int n, packet *pk, uint8_t *hit)
+ * as ro). Rays that cannot hit anything start decided (no hit); rays much
+ * shorter than the others are left out: returns their mask, for the caller
+ * to trace alone. */
+static int packet_init(const bvh *b, const ray_org *ro, v3 org, double tmin, const v3 *dirs,
+		       const double *tmax, int n, packet *pk)
 {
 	_Alignas(16) float lo[PACKET], hi[PACKET];
 	v3 v[PACKET];
@@ -494,10 +486,10 @@ static void packet_init(const bvh *b, const ray_org *ro, v3 org, double tmin, co
 	if (mmax > 0)
 		k = pow2_unit(mmax, &pk->conv);
 	float flo = t_internal(tmin, pk->conv) - ro->box_band, fhi = -INFINITY;
+	int lone = 0;
 	for (int i = 0; i < n; i++) {
 		if (m[i] > 0 && m[i] * PACKET_SPREAD < mmax) {
-			bvh_ray r = { org, dirs[i], tmin, tmax[i] };
-			hit[i] = bvh_occluded(b, &r);
+			lone |= 1 << i;
 		} else if (m[i] > 0) {
 			pk->alive |= 1 << i;
 			for (int a = 0; a < 3; a++)
@@ -516,6 +508,7 @@ static void packet_init(const bvh *b, const ray_org *ro, v3 org, double tmin, co
 		}
 	packet_lanes(pk, lo, hi);
 	packet_frustum(pk, flo, fhi);
+	return lone;
 }
 
 /* The child slots of nd that some ray of the packet's frustum may hit: with
@@ -524,9 +517,10 @@ static void packet_init(const bvh *b, const ray_org *ro, v3 org, double tmin, co
  * t z >= L and t a <= H; these bound t below or above by the signs of a, z.
  * Boxes reachable only at t < 0 may be dropped: so without the frustum when
  * the rays' interval starts below 0. */
-static inline int frustum_slots(const bvh_node *nd, const packet *pk)
+static inline int frustum_slots(const bvh_node *nd, const packet *pk, f4 *tnear)
 {
 	f4 tn = pk->fmin, tf = pk->fmax;
+	*tnear = tn;
 	if (!pk->frustum)
 		return 15;
 	for (int k = 0; k < 3; k++) {
@@ -540,6 +534,7 @@ static inline int frustum_slots(const bvh_node *nd, const packet *pk)
 		else
 			tn = f4_max(tn, f4_max(tl, th));
 	}
+	*tnear = tn;
 	return f4_le(tn, tf);
 }
 
@@ -584,22 +579,42 @@ static inline int slot_lanes(const packet *pk, const float rel[6][4], int c, int
 	return hit & m;
 }
 
+/* Sets up lane i's single-ray triangle test, once. */
+static inline void lane_ready(packet *pk, int i)
+{
+	if (pk->ready >> i & 1)
+		return;
+	float d[3] = { pk->d[0][i], pk->d[1][i], pk->d[2][i] };
+	pk->user[i] = (bvh_ray){ pk->org, pk->dirs[i], pk->utmin, pk->tmax_user[i] };
+	prep_shear(&pk->one[i], d, &pk->user[i], pk->conv);
+	pk->ready |= 1 << i;
+}
+
 /* Decides the lanes of mask m of the packet at leaf ref, one ray at a time. */
 static void leaf_packet(const bvh *b, bvh_ref ref, packet *pk, int m, uint8_t *hit)
 {
 	for (; m; m &= m - 1) {
 		int i = mask_first(m);
-		if (!(pk->ready >> i & 1)) {
-			float d[3] = { pk->d[0][i], pk->d[1][i], pk->d[2][i] };
-			pk->user[i] = (bvh_ray){ pk->org, pk->dirs[i], pk->utmin, pk->tmax_user[i] };
-			prep_shear(&pk->one[i], d, &pk->user[i], pk->conv);
-			pk->ready |= 1 << i;
-		}
+		lane_ready(pk, i);
 		if (leaf_occluded(b, ref, pk->ro, &pk->one[i])) {
 			hit[i] = 1;
 			pk->alive &= ~(1 << i);
 		}
 	}
+}
+
+/* Stores the planes of nd relative to the packet's origin into rel; returns
+ * whether the lanes all go one way along every axis. */
+static inline bool node_rel(const bvh_node *nd, const packet *pk, float rel[6][4])
+{
+	const f4 *o = pk->ro->o;
+	f4_store(rel[0], f4_sub(f4_load(nd->b[0]), o[0]));
+	f4_store(rel[1], f4_sub(f4_load(nd->b[1]), o[1]));
+	f4_store(rel[2], f4_sub(f4_load(nd->b[2]), o[2]));
+	f4_store(rel[3], f4_sub(f4_load(nd->b[3]), o[0]));
+	f4_store(rel[4], f4_sub(f4_load(nd->b[4]), o[1]));
+	f4_store(rel[5], f4_sub(f4_load(nd->b[5]), o[2]));
+	return pk->near[0] >= 0 && pk->near[1] >= 0 && pk->near[2] >= 0;
 }
 
 /* Pushes onto the stack the children of nd that lanes of m hit (the
@@ -608,18 +623,12 @@ static void leaf_packet(const bvh *b, bvh_ref ref, packet *pk, int m, uint8_t *h
 static int node_packet(const bvh_node *nd, const packet *pk, int m, bvh_ref *cur, bvh_ref *stack, int *masks,
 		       int *sp)
 {
-	int f = frustum_slots(nd, pk), first = 0;
+	f4 tn;
+	int f = frustum_slots(nd, pk, &tn), first = 0;
 	if (!f)
 		return 0;
 	_Alignas(16) float rel[6][4];
-	bool same = pk->near[0] >= 0 && pk->near[1] >= 0 && pk->near[2] >= 0;
-	const f4 *o = pk->ro->o;
-	f4_store(rel[0], f4_sub(f4_load(nd->b[0]), o[0]));
-	f4_store(rel[1], f4_sub(f4_load(nd->b[1]), o[1]));
-	f4_store(rel[2], f4_sub(f4_load(nd->b[2]), o[2]));
-	f4_store(rel[3], f4_sub(f4_load(nd->b[3]), o[0]));
-	f4_store(rel[4], f4_sub(f4_load(nd->b[4]), o[1]));
-	f4_store(rel[5], f4_sub(f4_load(nd->b[5]), o[2]));
+	bool same = node_rel(nd, pk, rel);
 	for (; f; f &= f - 1) {
 		int c = mask_first(f);
 		if (nd->child[c] == BVH_REF_EMPTY)
@@ -678,7 +687,12 @@ int bvh_occluded_shared(const bvh *b, v3 org, double tmin, const v3 *dirs, const
 		return 0;
 	for (int i = 0; i < n; i += PACKET) {
 		packet pk;
-		packet_init(b, &ro, org, tmin, dirs + i, tmax + i, n - i < PACKET ? n - i : PACKET, &pk, hit + i);
+		int lone = packet_init(b, &ro, org, tmin, dirs + i, tmax + i, n - i < PACKET ? n - i : PACKET, &pk);
+		for (; lone; lone &= lone - 1) {
+			int k = i + mask_first(lone);
+			bvh_ray r = { org, dirs[k], tmin, tmax[k] };
+			hit[k] = bvh_occluded(b, &r);
+		}
 		occluded_packet(b, &pk, hit + i);
 	}
 	for (int i = 0; i < n; i++)
@@ -703,8 +717,11 @@ static void leaf_closest(const bvh *b, bvh_ref ref, const ray_org *ro, const ray
 		for (; m; m &= m - 1) {
 			int j = mask_first(m);
 			float tj = f4_lane(t, j);
-			if (tj < c->t && hit_inside(b, ro, rd, bl, j, tj, f4_lane(band, j)))
+			if (tj < c->t && hit_inside(b, ro, rd, bl, j, tj, f4_lane(band, j))) {
 				c->t = tj, c->id = bl->id[j];
+				/* hit_finish reads it: start the likely cache miss now */
+				__builtin_prefetch(&b->s->tris[c->id & ~BVH_ID_NO_SHADOW]);
+			}
 		}
 	}
 }
@@ -729,6 +746,15 @@ static bvh_ref children_order(const bvh_node *nd, int m, f4 tn, bvh_ref *stack, 
 	float t[4];
 	int n = 0;
 	f4_store(tl, tn);
+	int rest = m & (m - 1);
+	if (!(rest & (rest - 1))) { /* two children: the common case, without a sort */
+		int j0 = mask_first(m), j1 = mask_first(rest);
+		bool swap = tl[j1] < tl[j0];
+		int near = swap ? j1 : j0, far = swap ? j0 : j1;
+		stack[*sp] = nd->child[far];
+		stack_t[(*sp)++] = tl[far];
+		return nd->child[near];
+	}
 	for (; m; m &= m - 1) {
 		int j = mask_first(m);
 		ref[n] = nd->child[j];
@@ -777,19 +803,28 @@ static bool closest_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, clo
 	}
 }
 
-/* Barycentrics (of v[1], v[2]) of point x (scaled like tri_vertex) on scene
- * triangle tri, clamped into it. */
-static void barycentrics(const bvh *b, uint32_t tri, v3 x, double *u, double *v)
+/* x clamped into [lo, hi] (finite bounds; NaN gives lo). */
+static inline double clampd(double x, double lo, double hi) { return x > lo ? (x < hi ? x : hi) : lo; }
+
+/* The hit of ray r on scene triangle tri, in double: the ray parameter of
+ * the triangle's plane (fallback when that is not finite), and the point's
+ * barycentrics (of v[1], v[2]) clamped into the triangle. The vertices are
+ * read once (they are the traversal's last cache misses). */
+static void hit_finish(const bvh *b, uint32_t tri, const bvh_ray *r, double fallback, bvh_hit *hit)
 {
 	v3 p0 = tri_vertex(b, tri, 0);
 	v3 e1 = v3_sub(tri_vertex(b, tri, 1), p0), e2 = v3_sub(tri_vertex(b, tri, 2), p0);
-	v3 n = v3_cross(e1, e2), w = v3_sub(x, p0);
+	v3 n = v3_cross(e1, e2), o = ray_vector(b, r->org), d = ray_vector(b, r->dir);
+	double t = v3_dot(n, v3_sub(p0, o)) / v3_dot(n, d);
+	if (!isfinite(t))
+		t = fallback;
+	v3 w = v3_sub(v3_madd(o, d, t), p0);
 	double nn = v3_dot(n, n);
-	double uu = nn > 0 ? v3_dot(v3_cross(w, e2), n) / nn : 0;
-	double vv = nn > 0 ? v3_dot(v3_cross(e1, w), n) / nn : 0;
-	uu = fmin(fmax(uu, 0), 1);
-	vv = fmin(fmax(vv, 0), 1 - uu);
-	*u = uu, *v = vv;
+	double uu = clampd(nn > 0 ? v3_dot(v3_cross(w, e2), n) / nn : 0, 0, 1);
+	double vv = clampd(nn > 0 ? v3_dot(v3_cross(e1, w), n) / nn : 0, 0, 1 - uu);
+	hit->tri = tri;
+	hit->t = t;
+	hit->u = uu, hit->v = vv;
 }
 
 /* Closest hit along r among all triangles with r->tmin < t < r->tmax; false
@@ -802,12 +837,171 @@ bool bvh_closest(const bvh *b, const bvh_ray *r, bvh_hit *hit)
 	closest c;
 	if (b->root == BVH_REF_EMPTY || !prep_ray(b, r, &ro, &rd, &pc) || !closest_prep(b, &ro, &rd, &c))
 		return false;
-	uint32_t tri = c.id & ~BVH_ID_NO_SHADOW;
-	double t = plane_t(b, tri, r);
-	if (!isfinite(t))
-		t = c.t / rd.conv;
-	hit->tri = tri;
-	hit->t = t;
-	barycentrics(b, tri, ray_vector(b, v3_madd(r->org, r->dir, t)), &hit->u, &hit->v);
+	hit_finish(b, c.id & ~BVH_ID_NO_SHADOW, r, c.t / rd.conv, hit);
 	return true;
+}
+
+/* The closest hits so far of a packet's lanes, and each lane's far end for
+ * box tests: the smaller of its closest t and its widened tmax. */
+typedef struct packet_hits {
+	closest c[PACKET];
+	_Alignas(16) float limit[PACKET];
+} packet_hits;
+
+/* Starts the lanes with no hit and their far ends from the packet. */
+static void packet_hits_init(const packet *pk, packet_hits *ph)
+{
+	for (int i = 0; i < PACKET; i++)
+		ph->c[i] = (closest){ INFINITY, UINT32_MAX };
+	for (int g = 0; g < PACKET_GROUPS; g++)
+		f4_store(&ph->limit[4 * g], pk->tmax[g]);
+}
+
+/* Lowers the far ends of the lanes of mask m to their closest hits, and the
+ * frustum's far end to the largest far end of the live lanes. */
+static void packet_limits(packet *pk, packet_hits *ph, int m)
+{
+	for (; m; m &= m - 1) {
+		int i = mask_first(m);
+		ph->limit[i] = ph->c[i].t < ph->limit[i] ? ph->c[i].t : ph->limit[i];
+	}
+	float far = -INFINITY;
+	for (int i = 0; i < PACKET; i++)
+		if (pk->alive >> i & 1)
+			far = ph->limit[i] > far ? ph->limit[i] : far;
+	for (int g = 0; g < PACKET_GROUPS; g++)
+		pk->tmax[g] = f4_load(&ph->limit[4 * g]);
+	pk->fmax = f4_set1(far);
+}
+
+/* The lanes whose far end is at least t. */
+static inline int lanes_reaching(const packet_hits *ph, float t)
+{
+	int m = 0;
+	for (int g = 0; g < PACKET_GROUPS; g++)
+		m |= f4_le(f4_set1(t), f4_load(&ph->limit[4 * g])) << (4 * g);
+	return m;
+}
+
+/* Closest-hit tests of the lanes of mask m at leaf ref, one ray at a time. */
+static void leaf_packet_closest(const bvh *b, bvh_ref ref, packet *pk, int m, packet_hits *ph)
+{
+	int better = 0;
+	for (; m; m &= m - 1) {
+		int i = mask_first(m);
+		lane_ready(pk, i);
+		float before = ph->c[i].t;
+		leaf_closest(b, ref, pk->ro, &pk->one[i], &ph->c[i]);
+		better |= (ph->c[i].t < before) << i;
+	}
+	if (better)
+		packet_limits(pk, ph, better);
+}
+
+/* Sorts the n (<= 4) children in ref/mk/t by increasing t. */
+static void slots_sort(bvh_ref *ref, int *mk, float *t, int n)
+{
+	for (int i = 1; i < n; i++)
+		for (int j = i; j > 0 && t[j] < t[j - 1]; j--) {
+			float tt = t[j];
+			bvh_ref rr = ref[j];
+			int mm = mk[j];
+			t[j] = t[j - 1], ref[j] = ref[j - 1], mk[j] = mk[j - 1];
+			t[j - 1] = tt, ref[j - 1] = rr, mk[j - 1] = mm;
+		}
+}
+
+/* Pushes the children of nd that lanes of m hit, farthest first (by the
+ * frustum's entry distance), with their lanes and distances; returns the
+ * nearest in *cur and its lanes, 0 when none is hit. */
+static int node_packet_closest(const bvh_node *nd, const packet *pk, int m, bvh_ref *cur, bvh_ref *stack,
+			       int *masks, float *stack_t, int *sp)
+{
+	f4 tn;
+	int f = frustum_slots(nd, pk, &tn), n = 0;
+	if (!f)
+		return 0;
+	_Alignas(16) float rel[6][4], tl[4];
+	bool same = node_rel(nd, pk, rel);
+	bvh_ref ref[4];
+	int mk[4];
+	float t[4];
+	f4_store(tl, tn);
+	for (; f; f &= f - 1) {
+		int c = mask_first(f);
+		if (nd->child[c] == BVH_REF_EMPTY)
+			continue;
+		int mc = slot_lanes(pk, rel, c, m, same);
+		if (mc)
+			ref[n] = nd->child[c], mk[n] = mc, t[n++] = tl[c];
+	}
+	if (!n)
+		return 0;
+	slots_sort(ref, mk, t, n);
+	for (int i = n - 1; i > 0; i--) {
+		stack[*sp] = ref[i], masks[*sp] = mk[i];
+		stack_t[(*sp)++] = t[i];
+	}
+	*cur = ref[0];
+	return mk[0];
+}
+
+/* Closest-hit traversal of a packet, front to back. */
+static void closest_packet(const bvh *b, packet *pk, packet_hits *ph)
+{
+	bvh_ref stack[BVH_STACK];
+	int masks[BVH_STACK];
+	float stack_t[BVH_STACK];
+	int sp = 0;
+	bvh_ref cur = b->root;
+	int m = pk->alive;
+	for (;;) {
+		if (m && cur >= 0) {
+			m = node_packet_closest(&b->nodes[cur], pk, m, &cur, stack, masks, stack_t, &sp);
+			if (m)
+				continue;
+		} else if (m) {
+			leaf_packet_closest(b, cur, pk, m, ph);
+		}
+		for (m = 0; !m && sp > 0;) {
+			sp--;
+			cur = stack[sp];
+			m = masks[sp] & lanes_reaching(ph, stack_t[sp]);
+		}
+		if (!m)
+			return;
+	}
+}
+
+/* Closest hits of n rays org + t*dirs[i], tmin < t < tmax[i], sharing one
+ * origin, in packets; see bvh.h. */
+int bvh_closest_shared(const bvh *b, v3 org, double tmin, const v3 *dirs, const double *tmax, int n,
+		       bvh_hit *hits, uint8_t *found)
+{
+	ray_org ro;
+	plane_cache pc;
+	int count = 0;
+	if (n <= 0)
+		return 0;
+	memset(found, 0, (size_t)n);
+	if (b->root == BVH_REF_EMPTY || !prep_origin(b, org, &ro, &pc))
+		return 0;
+	for (int i = 0; i < n; i += PACKET) {
+		packet pk;
+		packet_hits ph;
+		int np = n - i < PACKET ? n - i : PACKET;
+		int lone = packet_init(b, &ro, org, tmin, dirs + i, tmax + i, np, &pk);
+		packet_hits_init(&pk, &ph);
+		closest_packet(b, &pk, &ph);
+		for (int j = 0; j < np; j++) {
+			bvh_ray r = { org, dirs[i + j], tmin, tmax[i + j] };
+			if (lone >> j & 1)
+				found[i + j] = bvh_closest(b, &r, &hits[i + j]);
+			else if (ph.c[j].id != UINT32_MAX)
+				hit_finish(b, ph.c[j].id & ~BVH_ID_NO_SHADOW, &r, ph.c[j].t / pk.conv, &hits[i + j]),
+					found[i + j] = 1;
+			count += found[i + j];
+		}
+	}
+	return count;
 }

@@ -52,6 +52,14 @@ bool bvh_occluded(const bvh *b, const bvh_ray *r);
  * rays have close directions (neighbouring samples of a light) and tmin >= 0. */
 int bvh_occluded_shared(const bvh *b, v3 org, double tmin, const v3 *dirs, const double *tmax,
 			int n, uint8_t *hit);
+/* Closest hits of n rays org + t*dirs[i], tmin < t < tmax[i], that share one
+ * origin (the primary rays of a pinhole camera): sets found[i] to 1 and
+ * hits[i] as bvh_closest would when ray i hits, else found[i] to 0. Returns
+ * the number of rays that hit. Traced in packets of 16 consecutive rays,
+ * front to back: it pays when neighbouring rays have close directions
+ * (neighbouring pixels) and tmin >= 0. */
+int bvh_closest_shared(const bvh *b, v3 org, double tmin, const v3 *dirs, const double *tmax, int n,
+		       bvh_hit *hits, uint8_t *found);
 /* Stores into (*out)[0 ..) (growing it, *cap its capacity) the shadow-casting
  * triangles that may meet the convex region inside all planes; never drops one
  * that does. Returns their number, or (size_t)-1 when out of memory. */

@@ -233,6 +233,41 @@ static int shared_mismatches(rng *r, const scene *s, const bvh *b, int nbatches,
 	return bad;
 }
 
+/* Batches of 37 rays from one origin through bvh_closest_shared give what
+ * single bvh_closest calls give, bit for bit; returns the number of
+ * disagreements, the hits in *hits. Half the batches are coherent (close
+ * directions, as neighbouring pixels), half random. */
+static int closest_shared_mismatches(rng *r, const scene *s, const bvh *b, int nbatches, int *hits)
+{
+	int bad = 0;
+	for (int k = 0; k < nbatches; k++) {
+		v3 org = rng_cube(r, 1.2), dirs[37], aim = random_ray(r, s, false).dir;
+		double tmax[37], tmin = k % 3 == 0 ? -0.5 : k % 3 == 1 ? 0 : 1e-3;
+		bvh_hit h[37];
+		uint8_t found[37];
+		for (int i = 0; i < 37; i++) {
+			v3 d = k % 2 ? v3_madd(aim, rng_dir(r), 0.05 * v3_len(aim)) : random_ray(r, s, false).dir;
+			dirs[i] = v3_scale(d, rng_range(r, 0.5, 2));
+			tmax[i] = i % 5 == 0 ? INFINITY : rng_range(r, 0.1, 4);
+		}
+		dirs[3] = v3_make(0, 0, 0); /* a degenerate ray in the batch: never hits */
+		dirs[7] = v3_scale(dirs[7], 1e-9); /* far shorter than the rest: traced alone */
+		tmax[7] *= 1e9;
+		int n = bvh_closest_shared(b, org, tmin, dirs, tmax, 37, h, found), count = 0;
+		for (int i = 0; i < 37; i++) {
+			bvh_ray ray = { org, dirs[i], tmin, tmax[i] };
+			bvh_hit one;
+			bool hit = bvh_closest(b, &ray, &one);
+			bad += found[i] != hit || (hit && (h[i].tri != one.tri || h[i].t != one.t || h[i].u != one.u ||
+							   h[i].v != one.v));
+			count += found[i];
+		}
+		bad += n != count;
+		*hits += count;
+	}
+	return bad;
+}
+
 /* Runs nrays random rays through a soup of ntris triangles and reports. */
 static void check_soup(uint64_t seed, size_t ntris, int nrays, int nthreads, bool finite)
 {
@@ -260,6 +295,10 @@ static void check_soup(uint64_t seed, size_t ntris, int nrays, int nthreads, boo
 	int blocked = 0, bad = shared_mismatches(&r, &s, b, 200, &blocked);
 	tap_ok(bad == 0 && (ntris < 100 || blocked > 200), "shared-origin batches as single rays (%zu tris, %d blocked, %d wrong)",
 	       ntris, blocked, bad);
+	int hits = 0;
+	bad = closest_shared_mismatches(&r, &s, b, 200, &hits);
+	tap_ok(bad == 0 && (ntris < 100 || hits > 200),
+	       "shared-origin closest hits as single rays, bit for bit (%zu tris, %d hits, %d wrong)", ntris, hits, bad);
 	bvh_free(b);
 	scene_free(&s);
 }
