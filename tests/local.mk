@@ -1,3 +1,9 @@
 # tests/local.mk: the command-line tests.
 TESTS += tests/cli.sh
 EXTRA_DIST += tests/cli.sh tests/tap.h tests/cli-colors.scn
+
+# The exact integrator against 16384 stochastic samples on random triangle soups.
+check_PROGRAMS += tests/soup
+TESTS += tests/soup
+tests_soup_SOURCES = tests/soup.c tests/tap.h
+tests_soup_LDADD = $(PENUMBRA_LIBS)
