@@ -8,7 +8,7 @@ bench_benchtool_SOURCES = bench/benchtool.c
 bench_benchtool_LDADD = $(PENUMBRA_LIBS)
 
 TESTS += tests/bench.sh
-EXTRA_DIST += tests/bench.sh bench/run bench/report.sh bench/pov-check bench/off2inc.awk
+EXTRA_DIST += tests/bench.sh bench/run bench/report.sh bench/pov-check bench/off2inc.awk bench/scale
 EXTRA_DIST += scenes/default.scn scenes/armadillo.scn scenes/trex.scn scenes/sponza.scn \
 	scenes/conference.scn scenes/soda.scn scenes/include/sweep-room.inc \
 	scenes/lights-01.scn scenes/lights-02.scn scenes/lights-04.scn scenes/lights-08.scn \
