@@ -782,6 +782,128 @@ static int lv_keep_partial(lv_tree *t, int32_t leaf, uint32_t np)
 }
 
 
+/* The central projection of frame point x from the query point p onto the light plane. */
+static lv_pt lv_project(v3 p, v3 x)
+{
+	double f = p.z / (p.z - x.z);
+	return (lv_pt){ p.x + (x.x - p.x) * f, p.y + (x.y - p.y) * f };
+}
+
+/* True when the segment a-b meets the interior of the convex counter-clockwise
+ * fragment f (deeper than the tolerance: a segment along its boundary does not). */
+static bool lv_segment_enters(lv_pt a, lv_pt b, const lv_pt *f, uint32_t n, double tol)
+{
+	double t0 = 0, t1 = 1;
+	for (uint32_t i = 0, j = n - 1; i < n; j = i++) {
+		double eu = f[i].u - f[j].u, ev = f[i].v - f[j].v, lim = tol * (fabs(eu) + fabs(ev));
+		if (eu == 0 && ev == 0)
+			continue; /* a repeated vertex bounds nothing */
+		double g0 = eu * (a.v - f[j].v) - ev * (a.u - f[j].u) - lim;
+		double g1 = eu * (b.v - f[j].v) - ev * (b.u - f[j].u) - lim;
+		if (g0 <= 0 && g1 <= 0)
+			return false;
+		if (g0 < 0)
+			t0 = lv_max(t0, g0 / (g0 - g1));
+		else if (g1 < 0)
+			t1 = lv_min(t1, g0 / (g0 - g1));
+		if (t0 >= t1)
+			return false;
+	}
+	return true;
+}
+
+/* True when edge a-b of an occluder (centre m) may bound the union of the
+ * occluders as seen from p: unless the triangle across it (third vertex nb)
+ * lies on the other side of the plane through p and the edge, as then the
+ * lines just past the edge meet that triangle instead. */
+static bool lv_edge_may_bound(v3 p, v3 a, v3 b, v3 m, const v3 *nb)
+{
+	if (!nb)
+		return true;
+	v3 pa = v3_sub(a, p), pb = v3_sub(b, p), n = v3_cross(pa, pb), pm = v3_sub(m, p), pn = v3_sub(*nb, p);
+	double so = v3_dot(n, pm), sn = v3_dot(n, pn), nl = v3_len(n);
+	return !(so * sn < 0 && fabs(so) > 1e-9 * nl * v3_len(pm) && fabs(sn) > 1e-9 * nl * v3_len(pn));
+}
+
+/* True when occluder i has an edge that may bound the union and enters f;
+ * *bad when it cannot be told (part of it is not nearer the light than p). */
+static bool lv_occluder_bounds(const lv_tree *t, uint32_t i, const lv_pt *f, uint32_t n, double tol, bool *bad)
+{
+	const shaft_poly *o = t->occ[i].poly;
+	v3 p = t->p, m = { 0, 0, 0 };
+	double zmax = p.z * (1 - 1e-6);
+	for (int k = 0; k < o->n; k++) {
+		if (!(o->v[k].z < zmax)) {
+			*bad = true;
+			return true;
+		}
+		m = v3_add(m, o->v[k]);
+	}
+	m = v3_scale(m, 1.0 / o->n);
+	for (int k = 0; k < o->n; k++) {
+		v3 a = o->v[k], b = o->v[(k + 1) % o->n];
+		if (lv_edge_may_bound(p, a, b, m, o->nbmask >> k & 1u ? &o->nb[k] : NULL) &&
+		    lv_segment_enters(lv_project(p, a), lv_project(p, b), f, n, tol))
+			return true;
+	}
+	return false;
+}
+
+/* Where point c lies against the projection of occluder i: 1 inside, -1
+ * outside, 0 too near its outline to tell. */
+static int lv_point_side(const lv_tree *t, uint32_t i, lv_pt c)
+{
+	const lv_proj *pr = &t->proj[i];
+	int side = 1;
+	for (int a = 0, b = pr->n - 1; a < pr->n; b = a++) {
+		double eu = pr->v[a].u - pr->v[b].u, ev = pr->v[a].v - pr->v[b].v, lim = pr->tol * (fabs(eu) + fabs(ev));
+		double g = eu * (c.v - pr->v[b].v) - ev * (c.u - pr->v[b].u);
+		if (g < -lim)
+			return -1;
+		if (g <= lim)
+			side = 0;
+	}
+	return side;
+}
+
+/* Decides fragment f (n vertices) from the occluders that overlap it,
+ * partial[0..np), as a whole: when no edge of theirs that may bound their
+ * union enters f, f is all hidden or all visible, and a point inside f tells
+ * which. Else moves the occluders with such an edge to the front of partial
+ * (*nbound of them) and returns LV_UNDEFINED. */
+static int lv_union_decide(lv_tree *t, const lv_pt *f, uint32_t n, uint32_t np, uint32_t *nbound)
+{
+	double tol = 1e-9;
+	uint32_t nb = 0;
+	bool bad = false;
+	for (uint32_t k = 0; k < np; k++) {
+		uint32_t i = t->partial[k];
+		if (t->proj[i].n < 3 || lv_occluder_bounds(t, i, f, n, tol, &bad)) {
+			t->partial[k] = t->partial[nb];
+			t->partial[nb++] = i;
+		}
+	}
+	*nbound = bad ? 0 : nb;
+	if (bad || nb > 0)
+		return LV_UNDEFINED;
+	lv_pt c = { 0, 0 };
+	for (uint32_t k = 0; k < n; k++)
+		c.u += f[k].u / n, c.v += f[k].v / n;
+	for (int trial = 0; trial <= (int)n; trial++) {
+		lv_pt x = trial == 0 ? c : (lv_pt){ (2 * c.u + f[trial - 1].u) / 3, (2 * c.v + f[trial - 1].v) / 3 };
+		bool unsure = false;
+		for (uint32_t k = 0; k < np; k++) {
+			int side = lv_point_side(t, t->partial[k], x);
+			if (side > 0)
+				return LV_INVISIBLE;
+			unsure |= side == 0;
+		}
+		if (!unsure)
+			return LV_VISIBLE;
+	}
+	return LV_UNDEFINED;
+}
+
 /* Decides an UNDEFINED leaf for the current fragment without growing the tree
  * when its occluders all miss it (LV_VISIBLE) or one covers it (LV_INVISIBLE);
  * else returns LV_UNDEFINED with *chosen a random occluder that overlaps the
@@ -817,8 +939,22 @@ static int lv_leaf_test(lv_tree *t, int32_t leaf, const lv_pt *f, uint32_t n, ui
 	}
 	if (np == 0)
 		return LV_VISIBLE;
+	uint32_t nbound = 0, noverlap = np;
+	int whole = lv_union_decide(t, f, n, np, &nbound);
+	if (whole != LV_UNDEFINED)
+		return whole;
+	if (nbound > 0) {
+		/* split by an occluder whose outline crosses the fragment */
+		total = 0;
+		for (uint32_t k = 0; k < nbound; k++) {
+			const lv_proj *pr = &t->proj[t->partial[k]];
+			total += lv_min(pr->n >= 3 ? pr->area : cap, cap) + 1e-300;
+			t->weight[k] = total;
+		}
+		np = nbound;
+	}
 	*chosen = t->partial[lv_pick(t->weight, np, total * rng_unit(rng_bits(t->key, t->draws++)))];
-	if (t->single && lv_keep_partial(t, leaf, np) != 0)
+	if (t->single && lv_keep_partial(t, leaf, noverlap) != 0)
 		return -1;
 	return LV_UNDEFINED;
 }

@@ -45,6 +45,7 @@ void shaft_free(shaft *sh)
 	free(sh->boxes);
 	free(sh->met);
 	free(sh->canon);
+	free(sh->adj);
 	free(sh->merge);
 	free(sh->sel);
 	shaft_init(sh);
@@ -345,13 +346,41 @@ static bool shaft_outside(const v3 t[3], const bvh_plane *local, int nlocal)
 	return false;
 }
 
-/* Clips triangle t (frame coordinates) to the wedge into o; false when nothing useful is left. */
-static bool shaft_clip_to_wedge(const shaft *sh, const v3 t[3], shaft_poly *o)
+/* Clips the convex polygon in[0..n) to nrm . x >= d like poly_clip, and
+ * labels each output edge (from out[i] to out[i+1]) with the label of the
+ * input edge it lies on, or -1 along the cut. */
+static int shaft_clip_labelled(const v3 *in, const int *lab, int n, v3 nrm, double d, v3 *out, int *olab)
+{
+	int m = 0;
+	v3 a = in[n - 1];
+	double da = v3_dot(nrm, a) - d;
+	for (int i = 0; i < n; i++) {
+		v3 b = in[i];
+		double db = v3_dot(nrm, b) - d;
+		if ((da >= 0) != (db >= 0)) {
+			olab[m] = db >= 0 ? lab[(i + n - 1) % n] : -1;
+			out[m++] = v3_madd(a, v3_sub(b, a), da / (da - db));
+		}
+		if (db >= 0) {
+			olab[m] = lab[i];
+			out[m++] = b;
+		}
+		a = b;
+		da = db;
+	}
+	return m >= 3 ? m : 0;
+}
+
+/* Clips triangle t (frame coordinates) to the wedge into o, and labels each
+ * edge of o with the triangle edge it lies on (-1: a cut); false when nothing
+ * useful is left. */
+static bool shaft_clip_to_wedge(const shaft *sh, const v3 t[3], shaft_poly *o, int *lab)
 {
 	v3 a[SHAFT_POLY_MAX + 1];
-	int n = poly_clip(t, 3, v3_make(0, 0, 1), sh->tol_l, a);
+	int l0[3] = { 0, 1, 2 }, la[SHAFT_POLY_MAX + 1];
+	int n = shaft_clip_labelled(t, l0, 3, v3_make(0, 0, 1), sh->tol_l, a, la);
 	if (n >= 3)
-		n = poly_clip(a, n, sh->rn, sh->rd + sh->tol_r, o->v);
+		n = shaft_clip_labelled(a, la, n, sh->rn, sh->rd + sh->tol_r, o->v, lab);
 	if (n < 3)
 		return false;
 	double per = 0;
@@ -361,7 +390,34 @@ static bool shaft_clip_to_wedge(const shaft *sh, const v3 t[3], shaft_poly *o)
 		return false;
 	o->n = o->nall = n;
 	o->patch = 0;
+	o->nbmask = 0;
 	return true;
+}
+
+/* The vertex of triangle u (frame coordinates) that is neither of the
+ * canonical vertices a and b. */
+static v3 shaft_apex(const shaft *sh, const scene *s, uint32_t u, uint32_t a, uint32_t b)
+{
+	const scene_tri *tr = &s->tris[u];
+	int k = 0;
+	while (k < 2 && (sh->canon[tr->v[k]] == a || sh->canon[tr->v[k]] == b))
+		k++;
+	return shaft_point_to_frame(&sh->f, s->pos[tr->v[k]]);
+}
+
+/* Gives the edges of occluder o (from scene triangle id, labelled by lab)
+ * that lie on a shared mesh edge the third vertex of the triangle across. */
+static void shaft_set_neighbours(const shaft *sh, const scene *s, uint32_t id, const int *lab, shaft_poly *o)
+{
+	const scene_tri *tr = &s->tris[id];
+	for (int i = 0; i < o->n; i++) {
+		int k = lab[i];
+		uint32_t u = k >= 0 ? sh->adj[3 * (size_t)id + (size_t)k] : SCENE_NONE;
+		if (u == SCENE_NONE)
+			continue;
+		o->nb[i] = shaft_apex(sh, s, u, sh->canon[tr->v[k]], sh->canon[tr->v[(k + 1) % 3]]);
+		o->nbmask |= 1u << i;
+	}
 }
 
 /* The shaft planes in frame coordinates, for testing candidates. */
@@ -427,9 +483,9 @@ static int shaft_objects_for(shaft *sh, const scene *s)
 {
 	if (sh->objs_of == s)
 		return 0;
-	free(sh->obj_state), free(sh->obj_lo), free(sh->obj_hi), free(sh->canon);
+	free(sh->obj_state), free(sh->obj_lo), free(sh->obj_hi), free(sh->canon), free(sh->adj);
 	free(sh->obj_box_first), free(sh->obj_box_count), free(sh->obj_seen);
-	sh->obj_state = NULL, sh->obj_lo = sh->obj_hi = NULL, sh->canon = NULL;
+	sh->obj_state = NULL, sh->obj_lo = sh->obj_hi = NULL, sh->canon = NULL, sh->adj = NULL;
 	sh->nboxes = 0;
 	size_t n = s->nobjects ? s->nobjects : 1;
 	sh->obj_state = calloc(n, 1);
@@ -438,7 +494,11 @@ static int shaft_objects_for(shaft *sh, const scene *s)
 	sh->obj_box_first = calloc(n, sizeof *sh->obj_box_first);
 	sh->obj_box_count = calloc(n, sizeof *sh->obj_box_count);
 	sh->obj_seen = calloc(n, sizeof *sh->obj_seen);
-	if (!sh->obj_state || !sh->obj_lo || !sh->obj_hi || !sh->obj_box_first || !sh->obj_box_count ||
+	sh->adj = malloc(3 * (s->ntris ? s->ntris : 1) * sizeof *sh->adj);
+	if (sh->adj)
+		for (size_t i = 0; i < 3 * s->ntris; i++)
+			sh->adj[i] = SCENE_NONE;
+	if (!sh->adj || !sh->obj_state || !sh->obj_lo || !sh->obj_hi || !sh->obj_box_first || !sh->obj_box_count ||
 	    !sh->obj_seen)
 		return -1;
 	sh->objs_of = s;
@@ -470,6 +530,27 @@ static size_t shaft_dedge_find(const shaft_dedge *e, size_t n, uint64_t key)
 			hi = mid;
 	}
 	return lo < n && e[lo].key == key ? lo : n;
+}
+
+/* Records, for every directed edge of object ob used once whose reverse is
+ * used once too, the triangle across it (when that one casts shadows). */
+static void shaft_link_edges(shaft *sh, const scene *s, const scene_object *ob, const shaft_dedge *e, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		if ((i > 0 && e[i - 1].key == e[i].key) || (i + 1 < n && e[i + 1].key == e[i].key))
+			continue;
+		uint64_t rev = (e[i].key << 32) | (e[i].key >> 32);
+		size_t r = shaft_dedge_find(e, n, rev);
+		if (r == n || (r + 1 < n && e[r + 1].key == rev))
+			continue;
+		uint32_t t = ob->first_tri + e[i].tri, u = ob->first_tri + e[r].tri;
+		if (s->tris[u].flags & SCENE_TRI_NO_SHADOW)
+			continue;
+		const scene_tri *tr = &s->tris[t];
+		for (int k = 0; k < 3; k++)
+			if (((uint64_t)sh->canon[tr->v[k]] << 32 | sh->canon[tr->v[(k + 1) % 3]]) == e[i].key)
+				sh->adj[3 * (size_t)t + (size_t)k] = u;
+	}
 }
 
 /* The root of x in the union-find forest. */
@@ -549,6 +630,7 @@ static int shaft_classify_object(shaft *sh, const scene *s, uint32_t o)
 		}
 	}
 	qsort(e, ne, sizeof *e, shaft_dedge_cmp);
+	shaft_link_edges(sh, s, ob, e, ne);
 	bool closed = shaft_edges_balanced(e, ne, up);
 	free(e);
 	sh->obj_lo[o] = lo, sh->obj_hi[o] = hi;
@@ -915,9 +997,11 @@ static int shaft_keep_candidates(shaft *sh, const scene *s, size_t ncand)
 		if (back)
 			continue;
 		shaft_poly *o = &sh->occ[sh->nocc];
-		if (!shaft_clip_to_wedge(sh, t, o))
+		int lab[SHAFT_POLY_MAX + 1];
+		if (!shaft_clip_to_wedge(sh, t, o, lab))
 			continue;
 		o->tri = id;
+		shaft_set_neighbours(sh, s, id, lab, o);
 		sh->nocc++;
 	}
 	return 0;
@@ -939,6 +1023,7 @@ typedef struct shaft_medge {
 /* A patch while it grows: boundary in winding order and all its vertices. */
 typedef struct shaft_patch {
 	uint32_t bid[SHAFT_POLY_MAX + 1];
+	uint32_t btri[SHAFT_POLY_MAX + 1]; /* the occluder whose edge starts at bid[i] */
 	v3 bp[SHAFT_POLY_MAX + 1];
 	int nb;
 	uint32_t vid[SHAFT_POLY_VERTS];
@@ -1027,7 +1112,7 @@ static bool shaft_patch_has(const shaft_patch *p, uint32_t id)
 
 /* Tries to add triangle o (its winding (b_i+1, b_i, w) shares boundary edge i)
  * to the patch: a new boundary vertex w, or a filled corner. */
-static bool shaft_patch_try(const shaft *sh, shaft_patch *p, int i, uint32_t w, v3 wp)
+static bool shaft_patch_try(const shaft *sh, shaft_patch *p, int i, uint32_t w, v3 wp, uint32_t o)
 {
 	shaft_patch q = *p;
 	int n = p->nb, prev = (i + n - 1) % n, next2 = (i + 2) % n;
@@ -1035,15 +1120,18 @@ static bool shaft_patch_try(const shaft *sh, shaft_patch *p, int i, uint32_t w, 
 		if (n <= 3)
 			return false;
 		int drop = w == p->bid[prev] ? i : (i + 1) % n; /* the corner the triangle fills */
+		int before = (drop + n - 1) % n;                /* its edge now spans the corner */
 		for (int k = drop; k + 1 < n; k++)
-			q.bid[k] = q.bid[k + 1], q.bp[k] = q.bp[k + 1];
+			q.bid[k] = q.bid[k + 1], q.bp[k] = q.bp[k + 1], q.btri[k] = q.btri[k + 1];
+		q.btri[before < drop ? before : before - 1] = o;
 		q.nb = n - 1;
 	} else {
 		if (shaft_patch_has(p, w) || n >= SHAFT_POLY_MAX || p->nv >= SHAFT_POLY_VERTS)
 			return false;
 		for (int k = n; k > i + 1; k--)
-			q.bid[k] = q.bid[k - 1], q.bp[k] = q.bp[k - 1];
+			q.bid[k] = q.bid[k - 1], q.bp[k] = q.bp[k - 1], q.btri[k] = q.btri[k - 1];
 		q.bid[i + 1] = w, q.bp[i + 1] = wp;
+		q.btri[i] = q.btri[i + 1] = o;
 		q.nb = n + 1;
 		q.vid[q.nv] = w, q.vp[q.nv] = wp, q.nv++;
 	}
@@ -1064,6 +1152,7 @@ static void shaft_grow_patch(const shaft *sh, const shaft_poly *occ, shaft_mtri 
 	for (int k = 0; k < 3; k++) {
 		p->bid[k] = p->vid[k] = mt[seed].c[k];
 		p->bp[k] = p->vp[k] = occ[seed].v[k];
+		p->btri[k] = seed;
 	}
 	mt[seed].joined = 1;
 	for (bool grew = true; grew;) {
@@ -1076,7 +1165,7 @@ static void shaft_grow_patch(const shaft *sh, const shaft_poly *occ, shaft_mtri 
 			int k = 0;
 			while (k < 3 && (mt[o].c[k] == a || mt[o].c[k] == b))
 				k++;
-			if (k < 3 && shaft_patch_try(sh, p, i, mt[o].c[k], occ[o].v[k])) {
+			if (k < 3 && shaft_patch_try(sh, p, i, mt[o].c[k], occ[o].v[k], (uint32_t)o)) {
 				mt[o].joined = 1;
 				grew = true;
 			}
@@ -1084,13 +1173,41 @@ static void shaft_grow_patch(const shaft *sh, const shaft_poly *occ, shaft_mtri 
 	}
 }
 
+/* The third vertex of the triangle across boundary edge i of the patch
+ * (owned by occluder triangle occ[p->btri[i]]); false when there is none. */
+static bool shaft_patch_apex(const shaft *sh, const scene *s, const shaft_poly *occ, const shaft_patch *p,
+			     int i, v3 *apex)
+{
+	uint32_t id = occ[p->btri[i]].tri, a = p->bid[i], b = p->bid[(i + 1) % p->nb];
+	const scene_tri *tr = &s->tris[id];
+	for (int k = 0; k < 3; k++) {
+		if (sh->canon[tr->v[k]] != a || sh->canon[tr->v[(k + 1) % 3]] != b)
+			continue;
+		uint32_t u = sh->adj[3 * (size_t)id + (size_t)k];
+		if (u == SCENE_NONE)
+			return false;
+		*apex = shaft_apex(sh, s, u, a, b);
+		return true;
+	}
+	return false;
+}
+
 /* Writes a grown patch as an occluder, wound so that lines from L' through it
- * have side >= 0 (reversed when its winding faces L', as for single polygons). */
-static void shaft_emit_patch(const shaft_patch *p, uint32_t tri, shaft_poly *o)
+ * have side >= 0 (reversed when its winding faces L', as for single polygons),
+ * with the neighbours across its boundary edges. */
+static void shaft_emit_patch(const shaft *sh, const scene *s, const shaft_poly *occ, const shaft_patch *p,
+			     uint32_t tri, shaft_poly *o)
 {
 	int n = p->nb, m = 0;
-	for (int k = 0; k < n; k++)
-		o->v[k] = p->facing > 0 ? p->bp[n - 1 - k] : p->bp[k];
+	o->nbmask = 0;
+	for (int k = 0; k < n; k++) {
+		bool rev = p->facing > 0;
+		o->v[k] = rev ? p->bp[n - 1 - k] : p->bp[k];
+		/* edge k of the output is patch edge n-2-k reversed, or edge k */
+		int j = rev ? (2 * n - 2 - k) % n : k;
+		if (shaft_patch_apex(sh, s, occ, p, j, &o->nb[k]))
+			o->nbmask |= 1u << k;
+	}
 	m = n;
 	for (int k = 0; k < p->nv; k++) {
 		bool on = false;
@@ -1146,7 +1263,7 @@ static int shaft_merge_patches(shaft *sh, const scene *s)
 		if (p.ntris == 1)
 			sh->occ[sh->nocc++] = copy[k];
 		else
-			shaft_emit_patch(&p, copy[k].tri, &sh->occ[sh->nocc++]);
+			shaft_emit_patch(sh, s, copy, &p, copy[k].tri, &sh->occ[sh->nocc++]);
 	}
 	return 0;
 }
@@ -1222,6 +1339,7 @@ static int shaft_add_interiors(shaft *sh, const scene *s)
 			op->n = op->nall = k;
 			op->patch = 0;
 			op->tri = SCENE_NONE;
+			op->nbmask = 0;
 			sh->nocc++;
 		}
 	}

@@ -29,6 +29,9 @@ typedef struct shaft_poly {
 	int n, nall;
 	int patch;    /* 1: a patch, wound so that lines from L' through it have side >= 0 */
 	uint32_t tri; /* the (first) scene triangle it came from; SCENE_NONE inside an object */
+	uint32_t nbmask; /* bit i: edge v[i] -> v[i+1] is a mesh edge shared with one other
+			  * shadow-casting triangle, whose third vertex is nb[i] */
+	v3 nb[SHAFT_POLY_MAX];
 } shaft_poly;
 
 /* The frame of one pass: light plane z = 0, emitting towards z > 0 where the
@@ -79,6 +82,8 @@ typedef struct shaft {
 	uint32_t *met;       /* objects met by the current pass */
 	size_t nmet, met_cap;
 	uint32_t *canon; /* vertex ids equal exactly when positions are */
+	uint32_t *adj;   /* per scene triangle and edge k (v[k] -> v[k+1]): the one other
+			  * triangle of its object with that edge, or SCENE_NONE */
 	/* scratch for merging triangles into patches */
 	void *merge;
 	size_t merge_cap;

@@ -101,8 +101,9 @@ static void add_box(scene *s, v3 lo, v3 hi)
 	add_object(s, "box", first);
 }
 
-/* Appends a closed UV sphere with shared vertices (nu around, nv from pole to pole). */
-static void add_sphere(scene *s, v3 c, double r, int nu, int nv)
+/* Appends a UV sphere with shared vertices (nu around, nv from pole to pole),
+ * closed, or open without the fan around its top pole. */
+static void add_sphere(scene *s, v3 c, double r, int nu, int nv, bool open_top)
 {
 	size_t first_tri = s->ntris;
 	uint32_t top = add_vertex(s, v3_add(c, v3_make(0, 0, r))), first = (uint32_t)s->npos;
@@ -114,7 +115,8 @@ static void add_sphere(scene *s, v3 c, double r, int nu, int nv)
 	uint32_t bottom = add_vertex(s, v3_add(c, v3_make(0, 0, -r)));
 	for (int i = 0; i < nu; i++) {
 		uint32_t a = first + (uint32_t)i, b = first + (uint32_t)((i + 1) % nu);
-		add_tri_idx(s, top, a, b, 0);
+		if (!open_top)
+			add_tri_idx(s, top, a, b, 0);
 		uint32_t la = first + (uint32_t)((nv - 2) * nu + i), lb = first + (uint32_t)((nv - 2) * nu + (i + 1) % nu);
 		add_tri_idx(s, bottom, lb, la, 0);
 	}
@@ -816,7 +818,7 @@ static void test_sphere(void)
 	add_floor(&s, 40);
 	add_rect_light(&s, -1, 1, -0.7, 1.3, 3);
 	size_t first = s.npos;
-	add_sphere(&s, v3_make(0.2, 0, 1.2), 0.5, 24, 12);
+	add_sphere(&s, v3_make(0.2, 0, 1.2), 0.5, 24, 12, false);
 	ref_poly sph = { .n = 0, .solid = true };
 	for (size_t i = first; i < s.npos && sph.n < REF_MAX; i++)
 		sph.v[sph.n++] = s.pos[i];
@@ -830,6 +832,35 @@ static void test_sphere(void)
 	worst = compare_ref(&s, 0, pts, out, np, &sph, 1, &shadowed);
 	tap_ok(!bad && worst <= 1e-7, "sphere, one point per group: the reference to 1e-7 (worst %.3g)", worst);
 	scene_free(&s);
+}
+
+/* Spheres whose shadows overlap (one above the other: their projections
+ * overlap from most points, so coverage by several layers), and a sphere
+ * open at its top pole (its rim edges bound nothing, yet every line through
+ * the hole from below still leaves through its far side). */
+static void test_sphere_layers(void)
+{
+	enum { NX = 30, NY = 30 };
+	static shade_point pts[NX * NY];
+	static shade_result out[NX * NY];
+	for (int open = 0; open < 2; open++) {
+		scene s = { 0 };
+		add_floor(&s, 40);
+		add_rect_light(&s, -1, 1, -0.7, 1.3, 3);
+		ref_poly sph[2] = { { .n = 0, .solid = true }, { .n = 0, .solid = true } };
+		for (int k = 0; k < 2 - open; k++) {
+			size_t first = s.npos;
+			add_sphere(&s, v3_make(0.2 - 0.25 * k, 0.1 * k, 1.0 + 0.9 * k), 0.4 - 0.1 * k, 20, 10, open);
+			for (size_t i = first; i < s.npos && sph[k].n < REF_MAX; i++)
+				sph[k].v[sph[k].n++] = s.pos[i];
+		}
+		size_t np = floor_grid(pts, -2, 2.4, -2.2, 2.2, NX, NY);
+		int shadowed, bad = shade(&s, 0, v3_make(0, 0, 1), 0, pts, np, 30, 29, out) != 0;
+		double worst = compare_ref(&s, 0, pts, out, np, sph, 2 - open, &shadowed);
+		tap_ok(!bad && shadowed > 150 && worst <= 1e-7, "%s: the reference to 1e-7 on %d shadowed points (worst %.3g)",
+		       open ? "sphere open at its top" : "two spheres, overlapping shadows", shadowed, worst);
+		scene_free(&s);
+	}
 }
 
 /* A closed room around the light (its faces must all stay), a closed pillar
@@ -1028,7 +1059,7 @@ static void test_determinism(void)
 	scene s = { 0 };
 	add_floor(&s, 40);
 	add_rect_light(&s, -1, 1, -0.7, 1.3, 3);
-	add_sphere(&s, v3_make(0.2, 0, 1.2), 0.5, 16, 8);
+	add_sphere(&s, v3_make(0.2, 0, 1.2), 0.5, 16, 8, false);
 	add_box(&s, v3_make(-1.5, -1, 0.2), v3_make(-1, 0.5, 0.8));
 	size_t np = floor_grid(pts, -2.5, 2.5, -2.5, 2.5, NX, NY);
 	int bad = shade(&s, 0, v3_make(0, 0, 1), 0, pts, np, 48, 77, a) != 0;
@@ -1082,6 +1113,7 @@ int main(void)
 	test_crossings();
 	test_touching();
 	test_sphere();
+	test_sphere_layers();
 	test_closed_and_open();
 	test_grazing();
 	test_point_light();
