@@ -453,12 +453,16 @@ static void packet_lanes(packet *pk, const float *lo, const float *hi)
 static void packet_frustum(packet *pk, float fmin, float fmax)
 {
 	for (int k = 0; k < 3; k++) {
-		float a = pk->d[k][0], z = a;
-		for (int i = 1; i < PACKET; i++) {
-			float x = pk->d[k][i];
-			a = x < a ? x : a;
-			z = x > z ? x : z;
+		f4 lo = f4_load(pk->d[k]), hi = lo;
+		for (int g = 1; g < PACKET_GROUPS; g++) {
+			f4 x = f4_load(&pk->d[k][4 * g]);
+			lo = f4_min(lo, x), hi = f4_max(hi, x);
 		}
+		_Alignas(16) float l4[4], h4[4];
+		f4_store(l4, lo), f4_store(h4, hi);
+		float a = l4[0], z = h4[0];
+		for (int i = 1; i < 4; i++)
+			a = l4[i] < a ? l4[i] : a, z = h4[i] > z ? h4[i] : z;
 		pk->rlo[k] = f4_set1(1.0f / a);
 		pk->rhi[k] = f4_set1(1.0f / z);
 		pk->near[k] = a > 0 ? k : z < 0 ? 3 + k : -1;
@@ -492,8 +496,9 @@ static int packet_init(const bvh *b, const ray_org *ro, v3 org, double tmin, con
 			lone |= 1 << i;
 		} else if (m[i] > 0) {
 			pk->alive |= 1 << i;
-			for (int a = 0; a < 3; a++)
-				pk->d[a][i] = clamp_component((float)(v3_at(v[i], a) * k));
+			pk->d[0][i] = clamp_component((float)(v[i].x * k));
+			pk->d[1][i] = clamp_component((float)(v[i].y * k));
+			pk->d[2][i] = clamp_component((float)(v[i].z * k));
 			lo[i] = flo;
 			hi[i] = t_internal(tmax[i], pk->conv) + ro->box_band;
 			fhi = hi[i] > fhi ? hi[i] : fhi;
