@@ -23,8 +23,11 @@
  * 0.93 to 1.15 (31 / 29 = 1.07 expected) and the largest |t| is 5.1 but for
  * one pixel at 7.9 (seed 38, (19, 11)), where the stochastic mode, not the
  * exact one, is off: it sees 1.5 % more of a low side light past a triangle
- * hovering 1e-3 above the floor, 5e-3 from the point (a 500 x 500 quadrature
- * of the light gives the exact value to 1e-4).
+ * hovering 8e-4 above the floor, 5e-3 from the point. Much of that light
+ * passes through the gap under the triangle, and the shadow rays start
+ * 2^-20 S = 3.2e-6 above the floor (stoch_offset): the same rays from the
+ * point itself see the exact value (a 1000 x 1000 grid on the light through
+ * the BVH: 0.3476 of the light from the point, 0.3529 from 3.2e-6 above).
  *
  * Checked against a deliberately wrong exact mode, each scene rendered
  * without its last triangle (a missed occluder, or a missing surface): 29
