@@ -12,10 +12,12 @@
  *              every CHUNK rays a thread replays its record through
  *              penumbra's bvh_occluded_shared, Embree's rtcOccluded8 and
  *              rtcOccluded16, timing each on its own processor-time clock.
- * It prints the render times (wall clock and processor time of the process,
- * whose ratio shows how much of the machine the run had), the rays and the
- * share blocked as each tracer found it (they agree but for rounding), the
- * ray rates, the Embree ray time of the whole render, and the ratios.
+ * It prints the rays and the share blocked as each tracer found it (they
+ * agree but for rounding), the ray rates of the replays and their ratio, the
+ * render times in processor seconds of all threads (robust to other load on
+ * a shared machine) as penumbra runs it, with Embree casting, and for
+ * Embree's rays alone at its replay rate, with their ratios to penumbra's
+ * render, and the wall times with the share of the cores the run had.
  *
  * Build (from a build tree where libpenumbra.a exists; SRC is the source
  * tree), or `make bench-stoch` which builds and runs it:
@@ -317,20 +319,23 @@ static emb *embree_scene(const scene *s, int threads)
 /* Share of rays blocked, in percent. */
 static double pct(uint64_t part, uint64_t all) { return all ? 100.0 * (double)part / (double)all : 0; }
 
-/* Prints the results of one sample count. */
+/* Prints the results of one sample count: ray rates from the replays,
+ * render times in processor seconds (all threads; robust to other load on
+ * the machine) and wall seconds. */
 static void print_set(int spp, const render_run *pen, const render_run *emb_run, const replay_sums *rs, int threads)
 {
 	double mp = (double)rs->rays / rs->sec[0] / 1e6, m8 = (double)rs->rays / rs->sec[1] / 1e6;
 	double m16 = (double)rs->rays / rs->sec[2] / 1e6, me = fmax(m8, m16);
-	double emb_rays_wall = (double)pen->rays / (me * 1e6) / threads;
-	printf("| %d | %.1f | %.2f / %.2f / %.2f | %.2f | %.2f | %.2f | %.2f | %.3f | %.3f | %.2f | %.2f | %.2f |\n",
+	double alone = (double)pen->rays / (me * 1e6); /* processor seconds of Embree's rays alone */
+	printf("| %d | %.1f | %.2f / %.2f / %.2f | %.2f | %.2f | %.2f | **%.2f** | %.2f | %.2f | %.2f | %.2f | %.2f | "
+	       "%.2f / %.2f (%.2f / %.2f) |\n",
 	       spp, (double)pen->rays / 1e6, pct(rs->blocked[0], rs->rays), pct(rs->blocked[1], rs->rays),
-	       pct(rs->blocked[2], rs->rays), mp, m8, m16, mp / me, pen->render, emb_run->render,
-	       emb_run->render / pen->render, emb_rays_wall, emb_rays_wall / pen->render);
-	printf("|   | processor s: | penumbra %.2f, with Embree %.2f; wall/processor %.2f, %.2f; rays of the two renders %llu, %llu; blocked %.2f%%, %.2f%% | | | | | | | | | | | |\n",
-	       pen->cpu, emb_run->cpu, pen->wall / pen->cpu, emb_run->wall / emb_run->cpu,
-	       (unsigned long long)pen->rays, (unsigned long long)emb_run->rays, pct(pen->blocked, pen->rays),
-	       pct(emb_run->blocked, emb_run->rays));
+	       pct(rs->blocked[2], rs->rays), mp, m8, m16, mp / me, pen->cpu, emb_run->cpu, emb_run->cpu / pen->cpu,
+	       alone, alone / pen->cpu, pen->render, emb_run->render, pen->cpu / pen->wall / threads,
+	       emb_run->cpu / emb_run->wall / threads);
+	if (pen->rays != emb_run->rays || pen->rays != rs->rays)
+		printf("(the renders cast different numbers of rays: %llu, %llu, %llu)\n", (unsigned long long)pen->rays,
+		       (unsigned long long)emb_run->rays, (unsigned long long)rs->rays);
 }
 
 /* Measures one sample count: the three renders, best of o->runs each. */
@@ -422,15 +427,18 @@ int main(int argc, char **argv)
 	printf("## %s: %zu triangles, %dx%d, %d threads, area estimator, best of %d\n\n", o.scene, s.ntris, o.width,
 	       o.height, o.threads, o.runs);
 	printf("| samples | Mrays | blocked %%: penumbra / Embree 8 / 16 | penumbra Mrays/s | Embree 8 Mrays/s | "
-	       "Embree 16 Mrays/s | ray ratio | render s: penumbra | with Embree rays | ratio | Embree rays alone s | "
-	       "ratio |\n");
-	printf("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+	       "Embree 16 Mrays/s | ray ratio | render, processor s | with Embree casting | ratio | Embree's rays "
+	       "alone | ratio | wall s: render / with Embree (share of %d cores) |\n", o.threads);
+	printf("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
 	int rc = 0;
 	for (int k = 0; k < o.nspp && rc == 0; k++)
 		rc = bench_set(&s, &o, &rp, o.spp[k]);
-	printf("\nMrays/s: per thread, processor time, replaying the render's recorded rays. Render s: the "
-	       "render phase, wall clock. Embree rays alone: the render's rays at the best Embree rate on %d "
-	       "threads; its ratio is that time over penumbra's whole render.\n", o.threads);
+	printf("\nMrays/s: per thread, processor time, replaying the render's recorded shadow rays; ray ratio: "
+	       "penumbra over the faster Embree packet. Render: the whole stochastic render (primary rays, "
+	       "sampling, shading), processor seconds of all threads, as penumbra runs it and with Embree "
+	       "casting its shadow rays; ratio: the second over the first. Embree's rays alone: the render's "
+	       "shadow rays at the faster Embree rate, processor seconds; ratio: that over penumbra's whole "
+	       "render. Wall: the render phase; in brackets the share of %d cores the run had.\n", o.threads);
 	emb_free(rp.e);
 	bvh_free(b);
 	scene_free(&s);
