@@ -85,10 +85,12 @@ void exact_stats_add(const exact_worker *w, exact_stats *acc)
 	const exact_stats *s = &w->st;
 	acc->groups += s->groups;
 	acc->occluders_sum += s->occluders_sum;
+	acc->inner_sum += s->inner_sum;
 	acc->occluders_max = s->occluders_max > acc->occluders_max ? s->occluders_max : acc->occluders_max;
 	acc->nodes_sum += s->nodes_sum;
 	acc->nodes_max = s->nodes_max > acc->nodes_max ? s->nodes_max : acc->nodes_max;
 	acc->queries += s->queries;
+	acc->segment_tests += s->segment_tests;
 	acc->fragments += s->fragments;
 	acc->peak_tree_bytes = s->peak_tree_bytes > acc->peak_tree_bytes ? s->peak_tree_bytes : acc->peak_tree_bytes;
 	acc->time_cull += s->time_cull;
@@ -167,6 +169,14 @@ static uint64_t exact_key(const exact_worker *w, const shade_group *g, const sha
 	return rng_key(k, g->plane, pts[g->first].sample);
 }
 
+/* The segment test of the lazy tree's uniform cells, through the BVH. */
+static bool exact_blocked(void *ctx, v3 p, double u, double v)
+{
+	exact_worker *w = ctx;
+	w->st.segment_tests++;
+	return shaft_segment_blocked(&w->sh, w->b, p, u, v);
+}
+
 /* Queries every point of the pass and adds its irradiance to out. */
 static int exact_query_points(exact_worker *w, const shade_point *pts, shade_result *out,
 			      size_t first, double light_area, const uint32_t *idx)
@@ -187,7 +197,7 @@ static int exact_query_points(exact_worker *w, const shade_point *pts, shade_res
 		if (flat)
 			ns = sh->rn;
 		double ef = exact_irradiance(w, lp, sh->nlight, p, ns, flat), e = ef, area = larea;
-		if (sh->nsel > 0) {
+		if (sh->nsel > 0 || sh->ninner > 0) {
 			lv_result r;
 			if (lv_query(w->tree, p, &r) != 0) {
 				rc = -1;
@@ -233,6 +243,7 @@ static void exact_count_pass(exact_worker *w, uint64_t *occ, uint64_t *nodes)
 {
 	lv_counts c = lv_count(w->tree);
 	*occ += w->sh.nsel;
+	w->st.inner_sum += w->sh.ninner;
 	*nodes += w->sh.nsel ? c.nodes : 0;
 	if (c.bytes > w->st.peak_tree_bytes && w->sh.nsel)
 		w->st.peak_tree_bytes = c.bytes;
@@ -369,9 +380,12 @@ static int exact_refine(exact_worker *w, exact_job *j, uint32_t *idx, uint64_t p
 		return rc;
 	}
 	double t1 = exact_now();
-	if (sh->nsel && lv_reset(w->tree, sh->light, sh->nlight, sh->hull, sh->nhull, sh->npts == 1, sh->occ,
-				 sh->sel, sh->nsel, sh->scale, rng_mix(j->key ^ rng_mix(path))) != 0)
+	if ((sh->nsel || sh->ninner) &&
+	    lv_reset(w->tree, sh->light, sh->nlight, sh->hull, sh->nhull, sh->npts == 1, sh->occ, sh->sel, sh->nsel,
+		     sh->scale, rng_mix(j->key ^ rng_mix(path))) != 0)
 		return -1;
+	if (sh->ninner)
+		lv_set_partial(w->tree, exact_blocked, w);
 	int rc = exact_query_points(w, j->pts, j->out, j->g->first, j->light_area, idx);
 	exact_count_pass(w, &j->occ, &j->nodes);
 	w->st.time_query += exact_now() - t1;

@@ -94,6 +94,8 @@ struct lv_tree {
 	v3 *q;      /* Q: a convex polygon holding the group's points */
 	int nq, q_cap;
 	int single; /* one point only will be queried */
+	lv_blocked_fn blocked; /* non-NULL: occluders were left out (lv_set_partial) */
+	void *blocked_ctx;
 	/* expansion scratch */
 	lv_linear *forms;
 	size_t form_cap;
@@ -198,7 +200,8 @@ static int lv_restart(lv_tree *t)
 		return -1;
 	t->nodes[LV_NODE_VISIBLE] = (lv_node){ LV_VISIBLE, 0, 0, 0 };
 	t->nodes[LV_NODE_INVISIBLE] = (lv_node){ LV_INVISIBLE, 0, 0, 0 };
-	t->nodes[LV_NODE_ROOT] = t->nocc ? (lv_node){ LV_UNDEFINED, 0, 1, 0 } : (lv_node){ LV_VISIBLE, 0, 0, 0 };
+	t->nodes[LV_NODE_ROOT] = t->nocc ? (lv_node){ LV_UNDEFINED, 0, 1, 0 }
+				 : (lv_node){ t->blocked ? LV_UNIFORM : LV_VISIBLE, 0, 0, 0 };
 	t->nnodes = 3;
 	for (size_t i = 0; i < t->nocc; i++)
 		t->occ[i].first_line = -1;
@@ -335,7 +338,36 @@ int lv_reset(lv_tree *t, const v3 *light, int nlight, const v3 *q, int nq, int s
 	for (size_t i = 0; i < nocc; i++)
 		t->proj[i].stamp = 0;
 	t->stamp = 0;
+	t->blocked = NULL;
+	t->blocked_ctx = NULL;
 	return lv_restart(t);
+}
+
+/* Lets empty cells be decided by segment tests. */
+void lv_set_partial(lv_tree *t, lv_blocked_fn blocked, void *ctx)
+{
+	t->blocked = blocked;
+	t->blocked_ctx = ctx;
+	if (!t->nocc)
+		t->nodes[LV_NODE_ROOT].kind = LV_UNIFORM;
+}
+
+/* LV_VISIBLE or LV_INVISIBLE for the line from the query point through
+ * light point x, where no listed occluder meets it and all lines around agree. */
+static int lv_uniform_at(const lv_tree *t, lv_pt x)
+{
+	if (!t->blocked)
+		return LV_VISIBLE;
+	return t->blocked(t->blocked_ctx, t->p, x.u, x.v) ? LV_INVISIBLE : LV_VISIBLE;
+}
+
+/* The same through the centre of fragment f. */
+static int lv_uniform_kind(const lv_tree *t, const lv_pt *f, uint32_t n)
+{
+	lv_pt c = { 0, 0 };
+	for (uint32_t k = 0; k < n; k++)
+		c.u += f[k].u / n, c.v += f[k].v / n;
+	return lv_uniform_at(t, c);
 }
 
 /* Fills the line of edge a -> b with its form and tolerance. */
@@ -494,7 +526,7 @@ static int lv_fill_slots(lv_tree *t, size_t np, int nslots, int32_t *slot_node)
 		return -1;
 	for (int s = 0; s < nslots; s++) {
 		if (!counts[s]) {
-			slot_node[s] = LV_NODE_VISIBLE;
+			slot_node[s] = t->blocked ? lv_push_node(t, (lv_node){ LV_UNIFORM, 0, 0, 0 }) : LV_NODE_VISIBLE;
 			continue;
 		}
 		uint32_t first = (uint32_t)t->nids;
@@ -899,7 +931,7 @@ static int lv_union_decide(lv_tree *t, const lv_pt *f, uint32_t n, uint32_t np, 
 			unsure |= side == 0;
 		}
 		if (!unsure)
-			return LV_VISIBLE;
+			return lv_uniform_at(t, x);
 	}
 	return LV_UNDEFINED;
 }
@@ -938,7 +970,7 @@ static int lv_leaf_test(lv_tree *t, int32_t leaf, const lv_pt *f, uint32_t n, ui
 			return -1;
 	}
 	if (np == 0)
-		return LV_VISIBLE;
+		return lv_uniform_kind(t, f, n);
 	uint32_t nbound = 0, noverlap = np;
 	int whole = lv_union_decide(t, f, n, np, &nbound);
 	if (whole != LV_UNDEFINED)
@@ -1091,8 +1123,13 @@ int lv_query(lv_tree *t, v3 p, lv_result *res)
 			continue;
 		}
 		int kind = nd.kind;
+		if (kind == LV_UNIFORM) {
+			/* the first line through the cell decides it for good */
+			kind = lv_uniform_kind(t, t->arena + e->off, e->n);
+			t->nodes[e->node].kind = kind;
+		}
 		if (kind == LV_UNDEFINED) {
-			uint32_t chosen;
+			uint32_t chosen = 0;
 			kind = lv_leaf_test(t, e->node, t->arena + e->off, e->n, &chosen);
 			if (kind < 0)
 				return -1;

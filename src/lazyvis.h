@@ -4,6 +4,7 @@
 #ifndef PENUMBRA_LAZYVIS_H
 #define PENUMBRA_LAZYVIS_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -20,8 +21,14 @@ enum lv_kind {
 	LV_INNER,     /* splits lines by the sign of their side against one occluder edge */
 	LV_VISIBLE,   /* lines that meet no occluder */
 	LV_INVISIBLE, /* lines that meet one */
-	LV_UNDEFINED  /* not decided yet: holds the occluders still to insert */
+	LV_UNDEFINED, /* not decided yet: holds the occluders still to insert */
+	LV_UNIFORM    /* no occluder edge bounds the hidden lines inside it: all
+		       * hidden or all visible, as one segment test tells */
 };
+
+/* Whether the segment from query point p to light point (u, v, 0) (frame
+ * coordinates) meets a shadow-casting triangle: the test of LV_UNIFORM cells. */
+typedef bool (*lv_blocked_fn)(void *ctx, v3 p, double u, double v);
 
 /* One node, 16 bytes: an inner node (line, negative child, positive child) or
  * an UNDEFINED leaf (first, count of its occluder list). */
@@ -91,6 +98,11 @@ void lv_free(lv_tree *t);
  * scale, and the key of its random stream. Returns 0, -1 when out of memory. */
 int lv_reset(lv_tree *t, const v3 *light, int nlight, const v3 *q, int nq, int single,
 	     const shaft_poly *occ, const uint32_t *sel, size_t nocc, double scale, uint64_t key);
+/* Tells the tree of the pass just reset that occluders were left out of it
+ * (closed surfaces' inner parts, whose edges bound no hidden lines of the
+ * pass): it then decides lines that meet no listed occluder by segment tests
+ * through blocked(ctx, ...) instead of taking them as visible. */
+void lv_set_partial(lv_tree *t, lv_blocked_fn blocked, void *ctx);
 /* Filters L' as seen from point p (frame coordinates, on the receiver) down
  * the tree, growing it where needed. Returns 0, -1 when out of memory. */
 int lv_query(lv_tree *t, v3 p, lv_result *res);

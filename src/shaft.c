@@ -160,7 +160,7 @@ int shaft_begin(shaft *sh, const v3 *part, int n, v3 emit_n, v3 rn, double rd,
 {
 	sh->nlight = 0;
 	sh->npts = 0;
-	sh->nocc = sh->nsel = 0;
+	sh->nocc = sh->nsel = sh->ninner = 0;
 	sh->nplanes = 0;
 	int m = shaft_clip_light(sh, part, n, emit_n, rn, rd);
 	if (m <= 0)
@@ -1368,9 +1368,58 @@ static int shaft_bound(shaft *sh)
 	return 0;
 }
 
+/* True when edge a-b of an occluder (centre m) with the triangle across it
+ * (third vertex c) bounds nothing for any line from L': seen from every
+ * vertex of L', the two lie on opposite sides of the plane through the edge
+ * (so from every point of L', whose signs are affine in it). */
+static bool shaft_edge_inner(const shaft *sh, v3 a, v3 b, v3 m, v3 c)
+{
+	int so = 0, sc = 0;
+	for (int i = 0; i < sh->nlight; i++) {
+		v3 x = sh->light[i], xa = v3_sub(a, x), xb = v3_sub(b, x), xm = v3_sub(m, x), xc = v3_sub(c, x);
+		v3 n = v3_cross(xa, xb);
+		double nl = v3_len(n), fo = v3_dot(n, xm), fc = v3_dot(n, xc);
+		int o = fo > 1e-9 * nl * v3_len(xm) ? 1 : fo < -1e-9 * nl * v3_len(xm) ? -1 : 0;
+		int k = fc > 1e-9 * nl * v3_len(xc) ? 1 : fc < -1e-9 * nl * v3_len(xc) ? -1 : 0;
+		if (o == 0 || k == 0 || o == k || (so && o != so) || (sc && k != sc))
+			return false;
+		so = o, sc = k;
+	}
+	return true;
+}
+
+/* True when every edge of occluder o is an inner edge for L'. */
+static bool shaft_poly_inner(const shaft *sh, const shaft_poly *o)
+{
+	if (o->tri == SCENE_NONE || o->nbmask != (1u << o->n) - 1)
+		return false;
+	v3 m = { 0, 0, 0 };
+	for (int k = 0; k < o->n; k++)
+		m = v3_add(m, o->v[k]);
+	m = v3_scale(m, 1.0 / o->n);
+	for (int k = 0; k < o->n; k++)
+		if (!shaft_edge_inner(sh, o->v[k], o->v[(k + 1) % o->n], m, o->nb[k]))
+			return false;
+	return true;
+}
+
+/* Whether the segment from p to the light point (u, v, 0) meets a triangle
+ * inside the wedge (above R by tol_r, off the light plane by tol_l). */
+bool shaft_segment_blocked(const shaft *sh, const bvh *b, v3 p, double u, double v)
+{
+	v3 x = v3_make(u, v, 0);
+	double hx = v3_dot(sh->rn, x) - sh->rd;
+	if (!(hx > 0) || !(p.z > 0))
+		return false;
+	v3 o = v3_add(sh->f.origin, shaft_dir_to_world(&sh->f, p));
+	v3 d = shaft_dir_to_world(&sh->f, v3_sub(x, p));
+	bvh_ray r = { o, d, sh->tol_r / hx, 1 - sh->tol_l / p.z };
+	return r.tmin < r.tmax && bvh_occluded(b, &r);
+}
+
 int shaft_occluders(shaft *sh, const scene *s, const bvh *b)
 {
-	sh->nocc = sh->nsel = 0;
+	sh->nocc = sh->nsel = sh->ninner = 0;
 	if (sh->nlight < 3 || sh->npts == 0)
 		return 0;
 	if (shaft_bound(sh) != 0)
@@ -1379,9 +1428,13 @@ int shaft_occluders(shaft *sh, const scene *s, const bvh *b)
 	if (got == (size_t)-1 || shaft_keep_candidates(sh, s, got) != 0 || shaft_merge_patches(sh, s) != 0 ||
 	    shaft_add_interiors(sh, s) != 0 || !shaft_reserve((void **)&sh->sel, &sh->sel_cap, sh->nocc ? sh->nocc : 1, sizeof *sh->sel))
 		return -1;
-	for (size_t k = 0; k < sh->nocc; k++)
-		sh->sel[k] = (uint32_t)k;
-	sh->nsel = sh->nocc;
+	sh->nsel = sh->ninner = 0;
+	for (size_t k = 0; k < sh->nocc; k++) {
+		if (shaft_poly_inner(sh, &sh->occ[k]))
+			sh->ninner++;
+		else
+			sh->sel[sh->nsel++] = (uint32_t)k;
+	}
 	return 0;
 }
 

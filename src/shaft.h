@@ -5,6 +5,7 @@
 #ifndef PENUMBRA_SHAFT_H
 #define PENUMBRA_SHAFT_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -60,6 +61,9 @@ typedef struct shaft {
 	size_t nocc, occ_cap;
 	uint32_t *sel;   /* those of the current (narrowed) pass, by index */
 	size_t nsel, sel_cap;
+	size_t ninner;   /* occluders left out of sel: every edge of theirs is shared
+			  * with a neighbour that continues the surface as seen from
+			  * every point of L', so they bound no hidden lines */
 	bvh_plane planes[SHAFT_MAX_PLANES]; /* bounding planes of the shaft, world space */
 	int nplanes;
 	v3 *hull;        /* Q: the points' convex hull (or a bounding polygon) */
@@ -105,7 +109,8 @@ int shaft_begin(shaft *sh, const v3 *part, int n, v3 emit_n, v3 rn, double rd,
 
 /* Finds the pass's occluders: the shadow-casting triangles of s that may meet
  * the shaft, clipped to the wedge (front of R and of the light plane), in
- * frame coordinates (sel: all of them). Returns 0, or -1 when out of memory. */
+ * frame coordinates; sel: all of them but the inner ones (ninner). Returns 0,
+ * or -1 when out of memory. */
 int shaft_occluders(shaft *sh, const scene *s, const bvh *b);
 
 /* Narrows the pass (same frame, same wedge, same occluders) to the light
@@ -114,6 +119,10 @@ int shaft_occluders(shaft *sh, const scene *s, const bvh *b);
  * beforehand): sel becomes those of the occluders from[0..nfrom) that may meet
  * the narrower shaft. Returns 0, or -1 when out of memory. */
 int shaft_narrow(shaft *sh, const v3 *light, int n, size_t npts, const uint32_t *from, size_t nfrom);
+
+/* Whether the segment from frame point p (on the receiver) to the light point
+ * (u, v, 0) meets a shadow-casting triangle of b inside the pass's wedge. */
+bool shaft_segment_blocked(const shaft *sh, const bvh *b, v3 p, double u, double v);
 
 /* A world-space direction in frame coordinates. */
 v3 shaft_dir_to_frame(const shaft_frame *f, v3 d);
