@@ -11,8 +11,19 @@
  * Every pixel's exact value must lie within K standard errors of the mean of
  * the batches, the standard error s / sqrt(BATCHES) taken from the batches'
  * own spread s, plus a floor of FLOOR_SHARE of the pixel's unshadowed value
- * (a penumbra sliver seen by fewer than about 20 of the 16384 samples, whose
- * spread the batches cannot estimate). Why K = 9: the batches are independent
+ * and IMAGE_SHARE of the image's largest one. The floor is for light that
+ * only a few of the 16384 samples can reach, whose spread the batches cannot
+ * estimate (nor is their mean near normal): a sliver of the light seen
+ * through a gap, or the sliver in front of a receiver that faces the light
+ * edge-on. A variant of the generator with 30 to 90 triangles reaching up to
+ * 0.05 under the light found two such pixels in 100 seeds with a floor of
+ * 1e-3 of the pixel's unshadowed value alone, and none in 200 seeds with
+ * this one: 0.19 % of the light through a gap from a receiver 0.27 under
+ * it, which no batch saw, and a receiver whose sliver in front of its
+ * tangent plane no batch sampled (in both a 1000 x 1000 grid on the light,
+ * traced from the point by the BVH and by brute force over the triangles,
+ * agrees with the exact value). Seeds 41 to 400 of this generator pass too.
+ * Why K = 9: the batches are independent
  * means of 512 jittered samples each, close to normal, so (exact - mean) / SE
  * follows Student's t with BATCHES - 1 = 31 degrees of freedom, and
  * P(|t| > 9) = 3.7e-10 per pixel: with 40 scenes of 576 pixels a correct
@@ -72,7 +83,8 @@
 #define BATCHES 32           /* stochastic renders per scene */
 #define BATCH_SAMPLES 512    /* samples per render: 32 x 512 = 16384 */
 #define K 9.0                /* allowed distance in standard errors */
-#define FLOOR_SHARE 1e-3     /* allowed distance in shares of the unshadowed value */
+#define FLOOR_SHARE 3e-3     /* allowed distance in shares of the unshadowed value */
+#define IMAGE_SHARE 1e-4     /* ... and in shares of the image's largest unshadowed value */
 #define MAX_TRIS 40          /* triangles of one soup, at most */
 #define PI 3.14159265358979323846
 
@@ -480,13 +492,15 @@ static const char *known(int seed)
 static int compare(int seed, const float *exact, const float *free_, const stats *st, double *tmax, double *t2mean)
 {
 	int bad = 0, varying = 0;
-	double t2 = 0;
+	double t2 = 0, brightest = 0;
 	*tmax = 0;
+	for (int i = 0; i < SOUP_SIZE * SOUP_SIZE; i++)
+		brightest = fmax(brightest, fabs(free_[i]));
 	for (int i = 0; i < SOUP_SIZE * SOUP_SIZE; i++) {
 		double mean = st->sum[i] / BATCHES;
 		double var = fmax(0, (st->sum2[i] - BATCHES * mean * mean) / (BATCHES - 1));
 		double se = sqrt(var / BATCHES), d = fabs(exact[i] - mean);
-		double tol = K * se + FLOOR_SHARE * fabs(free_[i]) + 1e-6;
+		double tol = K * se + FLOOR_SHARE * fabs(free_[i]) + IMAGE_SHARE * brightest;
 		if (se > 0) {
 			*tmax = fmax(*tmax, d / se);
 			t2 += d * d / (se * se);
