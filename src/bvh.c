@@ -820,16 +820,26 @@ static void hit_finish(const bvh *b, uint32_t tri, const bvh_ray *r, double fall
 	v3 p0 = tri_vertex(b, tri, 0);
 	v3 e1 = v3_sub(tri_vertex(b, tri, 1), p0), e2 = v3_sub(tri_vertex(b, tri, 2), p0);
 	v3 n = v3_cross(e1, e2), o = ray_vector(b, r->org), d = ray_vector(b, r->dir);
-	double t = v3_dot(n, v3_sub(p0, o)) / v3_dot(n, d);
-	if (!isfinite(t))
-		t = fallback;
-	v3 w = v3_sub(v3_madd(o, d, t), p0);
-	double nn = v3_dot(n, n);
-	double uu = clampd(nn > 0 ? v3_dot(v3_cross(w, e2), n) / nn : 0, 0, 1);
-	double vv = clampd(nn > 0 ? v3_dot(v3_cross(e1, w), n) / nn : 0, 0, 1 - uu);
+	v3 q = v3_sub(p0, o);
+	double num = v3_dot(n, q), den = v3_dot(n, d), t = num / den, nn = v3_dot(n, n);
+	double uu, vv;
+	if (isfinite(t) && den != 0) {
+		/* the point q' = t d - q relative to p0, with t = num / den, over
+		 * a common denominator: three divisions at once, not one after another */
+		v3 ne2 = v3_cross(e2, n), n1 = v3_cross(n, e1);
+		double dd = den * nn;
+		uu = (num * v3_dot(d, ne2) - den * v3_dot(q, ne2)) / dd;
+		vv = (num * v3_dot(d, n1) - den * v3_dot(q, n1)) / dd;
+	} else {
+		t = isfinite(t) ? t : fallback;
+		v3 w = v3_sub(v3_scale(d, t), q);
+		uu = nn > 0 ? v3_dot(v3_cross(w, e2), n) / nn : 0;
+		vv = nn > 0 ? v3_dot(v3_cross(e1, w), n) / nn : 0;
+	}
+	uu = clampd(uu, 0, 1);
 	hit->tri = tri;
 	hit->t = t;
-	hit->u = uu, hit->v = vv;
+	hit->u = uu, hit->v = clampd(vv, 0, 1 - uu);
 }
 
 /* Closest hit along r among all triangles with r->tmin < t < r->tmax; false

@@ -159,8 +159,18 @@ static bvh_ray random_ray(rng *r, const scene *s, bool finite)
 
 /* Counts of a comparison run. */
 typedef struct tally {
-	int rays, skipped, hits, bad_closest, bad_t, bad_plane, bad_occluded, bad_shared;
+	int rays, skipped, hits, bad_closest, bad_t, bad_plane, bad_bary, bad_occluded, bad_shared;
 } tally;
+
+/* Distance between the hit point along the ray and the point its barycentrics
+ * give on its triangle, relative to the scene size. */
+static double bary_error(const scene *s, const bvh_ray *r, const bvh_hit *h)
+{
+	const scene_tri *st = &s->tris[h->tri];
+	v3 a = s->pos[st->v[0]], e1 = v3_sub(s->pos[st->v[1]], a), e2 = v3_sub(s->pos[st->v[2]], a);
+	v3 q = v3_madd(v3_madd(a, e1, h->u), e2, h->v), p = v3_madd(r->org, r->dir, h->t);
+	return v3_maxabs(v3_sub(p, q)) / (v3_maxabs(a) + v3_maxabs(r->org) + 1e-300);
+}
 
 /* Distance of the hit point from the plane of its triangle, relative to the scene size. */
 static double plane_error(const scene *s, const bvh_ray *r, const bvh_hit *h)
@@ -194,6 +204,8 @@ static void compare_scaled(const scene *s, const bvh_ray *r, const bvh *b, const
 		ty->bad_t++;
 	if (hit && plane_error(s, r, &h) > 1e-13)
 		ty->bad_plane++;
+	if (hit && bary_error(s, r, &h) > 1e-12)
+		ty->bad_bary++;
 	ty->bad_occluded += occ != ref.occluded;
 	ty->bad_shared += (sh != 0) != occ;
 }
@@ -288,6 +300,7 @@ static void check_soup(uint64_t seed, size_t ntris, int nrays, int nthreads, boo
 	tap_ok(ty.bad_closest == 0, "closest triangle as brute force (%zu tris, %d wrong)", ntris, ty.bad_closest);
 	tap_ok(ty.bad_t == 0, "closest t as brute force to 1e-9 (%zu tris, %d off)", ntris, ty.bad_t);
 	tap_ok(ty.bad_plane == 0, "hit points on their planes to 1e-13 (%zu tris, %d off)", ntris, ty.bad_plane);
+	tap_ok(ty.bad_bary == 0, "barycentrics give the hit point to 1e-12 (%zu tris, %d off)", ntris, ty.bad_bary);
 	tap_ok(ty.bad_occluded == 0, "occluded as brute force with no_shadow (%zu tris, %d wrong)", ntris,
 	       ty.bad_occluded);
 	tap_ok(ty.bad_shared == 0, "shared-origin query as single rays (%zu tris)", ntris);
