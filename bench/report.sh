@@ -258,6 +258,22 @@ plots() {
 			unset multiplot" && echo "crops-$s.png $s: exact and 32-sample penumbrae" >>"$work/plots"
 	done <"$work/crops.txt"
 
+	# The growth graph: per-query cost and tree size within the traced pass
+	# that served the most queries.
+	if [ -s "$work/growth.txt" ]; then
+		read -r gs gpx <"$work/growth.txt"
+		awk '!/^#/ { n[$1 " " $2]++ } END { for (k in n) print n[k], k }' "$work/$gs/trace.txt" | sort -rn | head -n 1 >"$work/growth-pass.txt"
+		read -r gn gl gpass <"$work/growth-pass.txt"
+		awk -v l="$gl" -v p="$gpass" '!/^#/ && $1 == l && $2 == p { print $3, $4, $5, $6, $7 }' "$work/$gs/trace.txt" >"$work/growth.dat"
+		[ -s "$work/growth.dat" ] && gp -e "$term; set output '$out/growth.png';
+			set title '$gs, pixel $gpx: one tree, $gn queries in order';
+			set xlabel 'query'; set ylabel 'microseconds per query'; set y2label 'tree nodes';
+			set logscale y; set ytics nomirror; set y2tics; set key top left;
+			plot '$work/growth.dat' using 1:4 axes x1y1 with points pt 7 ps 0.4 lc rgb '#c03030' title 'cost of the query',
+			'' using 1:2 axes x1y2 with lines lw 2 lc rgb '#208020' title 'tree nodes after it'" &&
+			echo "growth.png The growth graph: cost per query and tree size within one group" >>"$work/plots"
+	fi
+
 	# The scenes, as rendered by the exact mode.
 	n=0
 	cmd=""
@@ -337,9 +353,11 @@ plots
 		echo
 	done <"$work/plots"
 	[ "$have_gnuplot" -eq 1 ] || { echo "gnuplot is not installed: no plots."; echo; }
-	echo "The paper's growth graph (per-query cost and tree size against the query's index within"
-	echo "one group) is not drawn: the exact integrator reports per-run counters only, no per-query"
-	echo "trace."
+	if [ -s "$work/growth.dat" ]; then
+		echo "The growth graph follows the trees that served one pixel in the penumbra-richest window"
+		echo "(\`--trace-pixel\` and \`--trace-queries\`, one thread): the first queries grow the tree, later"
+		echo "ones mostly walk it, as in the paper's figure."
+	fi
 	if [ -s "$skipped" ] || [ -s "$stopped" ]; then
 		echo
 		echo "## Left out"

@@ -35,6 +35,10 @@ struct exact_worker {
 	v3 *buf;             /* fragment vertices in 3D, twice: before and after a clip */
 	size_t buf_cap;
 	exact_stats st;
+	FILE *trace;           /* --trace-queries */
+	uint32_t trace_sample;
+	uint64_t trace_pass;   /* passes traced so far */
+	size_t trace_light;    /* the light of the current job */
 };
 
 /* Seconds of a monotonic clock. */
@@ -65,6 +69,24 @@ exact_worker *exact_worker_new(const scene *s, const bvh *b, uint64_t seed)
 		return NULL;
 	}
 	return w;
+}
+
+/* Traces the queries of the passes that serve one primary sample. */
+void exact_worker_trace(exact_worker *w, uint32_t sample, FILE *out)
+{
+	w->trace = out;
+	w->trace_sample = sample;
+}
+
+/* True when the pass of points idx[0..n) holds the traced sample. */
+static bool exact_traced(const exact_worker *w, const shade_point *pts, const uint32_t *idx, size_t n)
+{
+	if (!w->trace)
+		return false;
+	for (size_t k = 0; k < n; k++)
+		if (pts[idx[k]].sample == w->trace_sample)
+			return true;
+	return false;
 }
 
 /* Frees a worker and its pools. */
@@ -189,7 +211,11 @@ static int exact_query_points(exact_worker *w, const shade_point *pts, shade_res
 		lp[i] = (lv_pt){ sh->light[i].x, sh->light[i].y };
 	double larea = exact_area(lp, sh->nlight);
 	int rc = 0;
+	bool trace = exact_traced(w, pts, idx, sh->npts);
+	w->trace_pass += trace;
 	for (size_t k = 0; k < sh->npts; k++) {
+		double t0 = trace ? exact_now() : 0;
+		uint64_t f0 = w->st.fragments;
 		const shade_point *sp = &pts[idx[k]];
 		shade_result *o = &out[idx[k] - first];
 		v3 p = sh->pts[k], ns = shaft_dir_to_frame(&sh->f, sp->ns);
@@ -212,6 +238,12 @@ static int exact_query_points(exact_worker *w, const shade_point *pts, shade_res
 			w->st.fragments++;
 		}
 		w->st.queries++;
+		if (trace) {
+			lv_counts c = lv_count(w->tree);
+			fprintf(w->trace, "%zu %llu %zu %zu %zu %.3f %zu\n", w->trace_light, (unsigned long long)w->trace_pass, k,
+				sh->nsel || sh->ninner ? c.nodes : 0, sh->nsel || sh->ninner ? c.bytes : 0,
+				1e6 * (exact_now() - t0), (size_t)(w->st.fragments - f0));
+		}
 		o->e += fmax(0.0, e);
 		o->e_free += fmax(0.0, ef);
 		o->visible += area / light_area;
@@ -414,6 +446,7 @@ static int exact_area_light(exact_worker *w, size_t li, const shade_group *g, co
 	if (l->nparts == 0 || l->nverts < 3)
 		return 0;
 	exact_job j = { g, pts, out, l->normal, poly_area(l->verts, (int)l->nverts), 0, 0, 0 };
+	w->trace_light = li;
 	for (int side = 1; side >= -1; side -= 2) {
 		if (side < 0 && !l->two_sided)
 			break;

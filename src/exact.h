@@ -3,6 +3,7 @@
 #define PENUMBRA_EXACT_H
 
 #include <stdint.h>
+#include <stdio.h>
 
 #include "bvh.h"
 #include "scene.h"
@@ -25,6 +26,10 @@ typedef struct exact_worker exact_worker;
 /* A per-thread worker over scene s and its hierarchy b; seed drives the random
  * occluder choice (with the group id, so results do not depend on threads). */
 exact_worker *exact_worker_new(const scene *s, const bvh *b, uint64_t seed);
+/* Makes the worker write to out one line per query of every pass that
+ * serves primary sample number sample: light, pass, query index in the pass,
+ * tree nodes and bytes after it, its time in microseconds, its fragments. */
+void exact_worker_trace(exact_worker *w, uint32_t sample, FILE *out);
 /* Frees a worker and its node pool. */
 void exact_worker_free(exact_worker *w);
 /* Computes, for light li and every point of group g (points pts[g->first ..]),

@@ -38,6 +38,8 @@ typedef struct main_args {
 	double threshold;
 	int progress; /* -1: when stderr is a terminal */
 	const char *stats_json;
+	const char *trace_path; /* --trace-queries */
+	bool trace_pixel;       /* --trace-pixel given */
 	const char *export_pov;
 	int pov_samples;
 	const char *mode_name;
@@ -66,6 +68,8 @@ static const struct option main_options[] = {
 	{ "seed", required_argument, NULL, 'S' },
 	{ "aa", required_argument, NULL, 'A' },
 	{ "tile", required_argument, NULL, 'T' },
+	{ "trace-queries", required_argument, NULL, 'Q' },
+	{ "trace-pixel", required_argument, NULL, 'K' },
 	{ "include-dir", required_argument, NULL, 'I' },
 	{ "exposure", required_argument, NULL, 'e' },
 	{ "half", no_argument, NULL, 'h' + 256 },
@@ -104,6 +108,8 @@ static void main_usage(FILE *f)
 	      "      --seed N            seed of all random choices (default 0)\n"
 	      "      --aa N              N x N primary samples per pixel, box filter (default 1)\n"
 	      "      --tile N            screen tile side in pixels for receiver groups (default 32)\n"
+	      "      --trace-queries FILE  exact: one line per query of the trees of --trace-pixel\n"
+	      "      --trace-pixel X,Y   the pixel whose trees --trace-queries follows\n"
 	      "  -I, --include-dir DIR   search DIR for #include files (may repeat)\n"
 	      "      --exposure EV       scale by 2^EV before 8-bit output (default 0)\n"
 	      "      --half              write EXR channels as half floats\n"
@@ -259,6 +265,14 @@ static int main_option(int opt, const char *arg, main_args *a)
 	case 'c': a->check = true; return 0;
 	case 'x': a->stats = true; return 0;
 	case 'j': a->stats_json = arg; return 0;
+	case 'Q': a->trace_path = arg; return 0;
+	case 'K': {
+		int x, y, len = 0;
+		if (sscanf(arg, "%d,%d%n", &x, &y, &len) != 2 || arg[len] != '\0' || x < 0 || y < 0)
+			return main_usage_error("--trace-pixel: '%s' is not X,Y (two whole numbers from 0)", arg);
+		a->ro.trace_x = x, a->ro.trace_y = y, a->trace_pixel = true;
+		return 0;
+	}
 	case 'q': a->quiet = true; return 0;
 	case 'C': a->compare = true; return 0;
 	case 'X': a->export_pov = arg; return 0;
@@ -315,6 +329,13 @@ static int main_parse_args(int argc, char **argv, main_args *a)
 		char size[64];
 		snprintf(size, sizeof size, "%dx%d", a->ro.width, a->ro.height);
 		return main_usage_error("image size %s is beyond the limits (32768 per side, 2^27 pixels)", size);
+	}
+	if (!a->trace_path != !a->trace_pixel)
+		return main_usage_error("%s", "--trace-queries and --trace-pixel go together");
+	if (a->trace_pixel && (a->ro.trace_x >= a->ro.width || a->ro.trace_y >= a->ro.height)) {
+		char px[64];
+		snprintf(px, sizeof px, "%d,%d", a->ro.trace_x, a->ro.trace_y);
+		return main_usage_error("--trace-pixel: %s is outside the image", px);
 	}
 	return 0;
 }
@@ -493,6 +514,19 @@ static void main_library_dirs(main_args *a, char *env_copy)
 }
 
 /* Parses, renders and writes; returns the exit code. */
+/* Opens the --trace-queries file with its header line. */
+static int main_open_trace(main_args *a)
+{
+	a->ro.trace = fopen(a->trace_path, "w");
+	if (!a->ro.trace) {
+		fprintf(stderr, "penumbra: cannot write %s: %s\n", a->trace_path, strerror(errno));
+		return PN_EXIT_OUTPUT;
+	}
+	fprintf(a->ro.trace, "# pixel %d,%d: light pass query nodes bytes microseconds fragments\n", a->ro.trace_x,
+		a->ro.trace_y);
+	return PN_EXIT_OK;
+}
+
 static int main_run(main_args *a)
 {
 	double t0 = main_now();
@@ -531,7 +565,16 @@ static int main_run(main_args *a)
 	img *im = NULL;
 	render_stats rs;
 	char err[512];
+	if (a->trace_path && main_open_trace(a) != PN_EXIT_OK) {
+		scene_free(&s);
+		return PN_EXIT_OUTPUT;
+	}
 	rc = render_image(&s, &a->ro, &im, &rs, err, sizeof err);
+	if (a->ro.trace && fclose(a->ro.trace) != 0 && rc == PN_EXIT_OK) {
+		fprintf(stderr, "penumbra: cannot write %s: %s\n", a->trace_path, strerror(errno));
+		rc = PN_EXIT_OUTPUT;
+	}
+	a->ro.trace = NULL;
 	if (prog.shown)
 		fputc('\n', stderr);
 	if (rc != PN_EXIT_OK) {

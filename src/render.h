@@ -4,6 +4,7 @@
 #define PENUMBRA_RENDER_H
 
 #include <signal.h>
+#include <stdio.h>
 #include <stdint.h>
 
 #include "exact.h"
@@ -38,6 +39,8 @@ typedef struct render_opts {
 	const volatile sig_atomic_t *cancel; /* render stops when *cancel becomes non-zero */
 	void (*progress)(void *ctx, size_t done, size_t total); /* called after each tile, any thread */
 	void *progress_ctx;
+	FILE *trace;       /* exact mode: a line per query of the trees that serve... */
+	int trace_x, trace_y; /* ... the first primary sample of this pixel */
 } render_opts;
 
 /* What a render measured. */

@@ -95,6 +95,19 @@ tap_result $? "PENUMBRA_INCLUDE is searched"
 (cd "$T" && "$PENUMBRA" -W 16 -H 9 box.scn >/dev/null 2>&1)
 tap_check "default output is SCENE.png" [ -s "$T/box.png" ]
 
+# --trace-queries: the trees of one pixel, one line per query.
+run 2 "--trace-queries without --trace-pixel" -W 64 -H 36 --trace-queries "$T/trace.txt" "$scene"
+run 2 "--trace-pixel outside the image" -W 64 -H 36 --trace-pixel 64,0 --trace-queries "$T/trace.txt" "$scene"
+grown=0 wellformed=1
+for px in 8,30 16,30 24,30 32,30 40,30 48,30 56,30 16,24 32,24 48,24 24,18 40,18; do
+	"$PENUMBRA" -W 64 -H 36 -t 2 --trace-pixel "$px" --trace-queries "$T/trace.txt" -o "$T/trace.png" "$scene" 2>/dev/null ||
+		wellformed=0
+	awk '!/^#/ && NF != 7 { bad = 1 } END { exit bad }' "$T/trace.txt" || wellformed=0
+	awk '!/^#/ && $4 > 3 { n++ } END { exit !(n > 1) }' "$T/trace.txt" && grown=$((grown + 1))
+done
+tap_check "--trace-queries writes 7 fields per query" [ "$wellformed" -eq 1 ]
+tap_check "--trace-queries shows grown trees under some pixels ($grown of 12)" [ "$grown" -ge 1 ]
+
 # The same bytes for every thread count.
 for m in exact stochastic; do
 	"$PENUMBRA" -W 96 -H 54 -m $m -t 1 -o "$T/t1.exr" -o "$T/t1.png" "$scene" 2>/dev/null
