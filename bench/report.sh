@@ -26,6 +26,7 @@ median_table() {
 		if (!(k in nrun)) order[++nk] = k
 		r = ++nrun[k]
 		for (c = 8; c <= 12; c++) v[k, c, r] = $c
+		v[k, 19, r] = $19
 		if ($5 == 1) first[k] = $0
 		else if (!(k in first)) first[k] = $0
 	}
@@ -40,8 +41,9 @@ median_table() {
 			k = order[i]
 			split(first[k], f, "\t")
 			for (c = 8; c <= 12; c++) f[c] = median(k, c)
+			f[19] = median(k, 19)
 			line = f[1]
-			for (c = 2; c <= 18; c++) line = line "\t" f[c]
+			for (c = 2; c <= 19; c++) line = line "\t" f[c]
 			print line "\t" nrun[k]
 		}
 	}' "$results"
@@ -112,7 +114,7 @@ exact_table() {
 stochastic_table() {
 	echo "| scene | estimator | samples | runs | render s | total s | peak RSS MB | shadow rays M/s | RMSE | PSNR dB | render / exact render |"
 	echo "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
-	awk -F'\t' 'NR > 1 && $2 == "stochastic"' "$summary" | sort -t'	' -k1,1 -k3,3 -k4,4n | while IFS='	' read -r s m e n r tri l tp tb tr tt rss tree nodes occ rays rmse psnr nr; do
+	awk -F'\t' 'NR > 1 && $2 == "stochastic"' "$summary" | sort -t'	' -k1,1 -k3,3 -k4,4n | while IFS='	' read -r s m e n r tri l tp tb tr tt rss tree nodes occ rays rmse psnr cpu nr; do
 		case " $main_scenes " in *" $s "*) ;; *) continue ;; esac
 		echo "| $s | $e | $n | $nr | $(fmt %.2f "$tr") | $(fmt %.2f "$tt") | $(mb "$rss") |" \
 			"$(awk -v r="$rays" -v t="$tr" 'BEGIN { if (t > 0) printf "%.1f", r / t / 1e6; else print "–" }') |" \
@@ -138,13 +140,14 @@ bar_table() {
 
 # goals_table: the goals of the exact-mode issue, as ratios of one run.
 goals_table() {
-	echo "| scene | exact / area-32 render (goal ≤ 1) | area at bar / exact render (goal ≥ 10) | ratio at bar / exact render | all trees at once MB (goal < 20) | paper: s, MB |"
-	echo "| --- | ---: | ---: | ---: | ---: | --- |"
+	echo "| scene | exact / area-32 render (goal ≤ 1) | same in processor time | area at bar / exact render (goal ≥ 10) | ratio at bar / exact render | all trees at once MB (goal < 20) | paper: s, MB |"
+	echo "| --- | ---: | ---: | ---: | ---: | ---: | --- |"
 	for s in $main_scenes; do
 		present "$s" || continue
 		ex=$(get "$s" exact - 0 10)
 		p=$(echo "$paper" | awk -v s="$s" '$1 == s { printf "%s %s: %s s, %s MB", $2, $3, $4, $5 }' | tr _ ' ')
-		echo "| $s | $(ratio "$ex" "$(get "$s" stochastic area 32 10)") | $(ratio "$(bar_get "$s" area 6)" "$ex") |" \
+		echo "| $s | $(ratio "$ex" "$(get "$s" stochastic area 32 10)") |" \
+			"$(ratio "$(get "$s" exact - 0 19)" "$(get "$s" stochastic area 32 19)") | $(ratio "$(bar_get "$s" area 6)" "$ex") |" \
 			"$(ratio "$(bar_get "$s" ratio 6)" "$ex") |" \
 			"$(awk -v b="$(get "$s" exact - 0 13)" -v t="$threads" 'BEGIN { printf "%.1f", b * t / 1048576 }') | ${p:-–} |"
 	done

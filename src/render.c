@@ -69,6 +69,14 @@ static double render_now(void)
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* Processor seconds of the whole process, every thread. */
+static double render_cpu_now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 /* Default options (1280x720, exact, one sample per pixel, all cores). */
 render_opts render_defaults(void)
 {
@@ -482,9 +490,10 @@ int render_image(const scene *s, const render_opts *o, img **out, render_stats *
 	rc = PN_EXIT_RESOURCE;
 	snprintf(err, errlen, "out of memory");
 	if (c.im && render_threads_new(&c, nth) == 0) {
-		double t1 = render_now();
+		double t1 = render_now(), c1 = render_cpu_now();
 		rc = pool_run(nth, (size_t)c.tiles_x * (size_t)c.tiles_y, render_tile, &c);
 		st->time_render = render_now() - t1;
+		st->cpu_render = render_cpu_now() - c1;
 		if (rc == PN_EXIT_INTERRUPTED)
 			snprintf(err, errlen, "interrupted");
 		else if (rc != 0)

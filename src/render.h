@@ -46,6 +46,7 @@ typedef struct render_opts {
 /* What a render measured. */
 typedef struct render_stats {
 	double time_bvh, time_render;   /* seconds */
+	double cpu_render;              /* processor seconds of the render phase, all threads */
 	size_t bvh_nodes, bvh_bytes;
 	uint64_t tiles, groups, points, samples;
 	exact_stats exact;

@@ -25,8 +25,8 @@ void stats_print(const stats_run *run, FILE *f)
 	const exact_stats *e = &r->exact;
 	fprintf(f, "penumbra: %s, %dx%d, %d sample(s) per pixel, mode %s, %d thread(s)\n",
 		run->scene_path, run->width, run->height, run->aa * run->aa, run->mode, run->threads);
-	fprintf(f, "  time: parse %.3f s, bvh %.3f s, render %.3f s, write %.3f s, total %.3f s\n",
-		run->time_parse, r->time_bvh, r->time_render, run->time_write, run->time_total);
+	fprintf(f, "  time: parse %.3f s, bvh %.3f s, render %.3f s (%.3f s of processor time), write %.3f s, total %.3f s\n",
+		run->time_parse, r->time_bvh, r->time_render, r->cpu_render, run->time_write, run->time_total);
 	fprintf(f, "  memory: peak %.1f MB, bvh %.1f MB\n", run->peak_rss_bytes / 1048576.0, r->bvh_bytes / 1048576.0);
 	fprintf(f, "  scene: %zu triangles, %zu lights, %zu bvh nodes\n", run->s->ntris, run->s->nlights, r->bvh_nodes);
 	fprintf(f, "  image: %llu tiles, %llu receiver groups, %llu hit points\n", (unsigned long long)r->tiles,
@@ -58,8 +58,8 @@ void stats_print_json(const stats_run *run, FILE *f)
 		run->mode, run->width, run->height, run->aa, run->threads);
 	fprintf(f, "  \"triangles\": %zu, \"lights\": %zu, \"bvh_nodes\": %zu, \"bvh_bytes\": %zu,\n",
 		run->s->ntris, run->s->nlights, r->bvh_nodes, r->bvh_bytes);
-	fprintf(f, "  \"time_parse\": %.6f, \"time_bvh\": %.6f, \"time_render\": %.6f, \"time_write\": %.6f, \"time_total\": %.6f,\n",
-		run->time_parse, r->time_bvh, r->time_render, run->time_write, run->time_total);
+	fprintf(f, "  \"time_parse\": %.6f, \"time_bvh\": %.6f, \"time_render\": %.6f, \"cpu_render\": %.6f, \"time_write\": %.6f, \"time_total\": %.6f,\n",
+		run->time_parse, r->time_bvh, r->time_render, r->cpu_render, run->time_write, run->time_total);
 	fprintf(f, "  \"peak_rss_bytes\": %zu, \"tiles\": %llu, \"groups\": %llu, \"points\": %llu,\n", run->peak_rss_bytes,
 		(unsigned long long)r->tiles, (unsigned long long)r->groups, (unsigned long long)r->points);
 	fprintf(f, "  \"exact\": {\"groups\": %llu, \"occluders_mean\": %.3f, \"occluders_max\": %llu, \"nodes_mean\": %.3f, "
