@@ -67,6 +67,7 @@ typedef struct replay replay;
 /* The rays one thread has recorded since its last replay. */
 typedef struct recorder {
 	const replay *owner;
+	unsigned gen;          /* the owner's generation it records for */
 	rec_batch *batch;
 	size_t nbatch, cap_batch;
 	v3 *dirs;
@@ -88,6 +89,7 @@ struct replay {
 	size_t chunk;
 	pthread_mutex_t lock;
 	recorder *all;         /* every thread's recorder, for the last replay and freeing */
+	unsigned gen;          /* renders finished: a thread kept from an earlier one starts afresh */
 	replay_sums sums;      /* under lock */
 };
 
@@ -209,12 +211,15 @@ static void replay_flush(replay *rp, recorder *r)
 /* The calling thread's recorder for rp, made and registered on first use. */
 static recorder *rec_get(replay *rp)
 {
-	if (thread_rec && thread_rec->owner == rp)
+	pthread_mutex_lock(&rp->lock);
+	unsigned gen = rp->gen;
+	pthread_mutex_unlock(&rp->lock);
+	if (thread_rec && thread_rec->owner == rp && thread_rec->gen == gen)
 		return thread_rec;
 	recorder *r = calloc(1, sizeof *r);
 	if (!r)
 		return NULL;
-	r->owner = rp;
+	r->owner = rp, r->gen = gen;
 	pthread_mutex_lock(&rp->lock);
 	r->next = rp->all, rp->all = r;
 	pthread_mutex_unlock(&rp->lock);
@@ -250,6 +255,7 @@ static void replay_finish(replay *rp)
 		replay_flush(rp, r);
 		free(r->batch), free(r->dirs), free(r->tmax), free(r);
 	}
+	rp->gen++;
 	thread_rec = NULL;
 }
 
