@@ -179,40 +179,85 @@ static v3 render_shading_normal(const scene *s, const bvh_hit *h, v3 ng)
 	return v3_dot(n, ng) < 0 ? v3_neg(n) : n;
 }
 
-/* Traces the primary sample `slot` of the tile; records a point on a hit. */
-static void render_trace_sample(render_ctx *c, render_thread *t, int px, int py, int sub,
-				uint32_t slot, size_t *npts)
+/* Primary samples traced together: rays from one origin (the camera's) in a packet. */
+#define RENDER_BATCH 16
+
+/* One primary sample of a batch: where it is and its ray's direction. */
+typedef struct render_sample {
+	int px, py, sub;
+	uint32_t slot;
+	v3 org, dir;
+} render_sample;
+
+/* Records the hit h of sample q's ray (or nothing on a miss) as a point of the tile. */
+static void render_record(render_ctx *c, render_thread *t, const render_sample *q, bool found,
+			  const bvh_hit *hp, size_t *npts)
 {
 	const render_opts *o = c->o;
-	double fx = px + ((sub % o->aa) + 0.5) / o->aa, fy = py + ((sub / o->aa) + 0.5) / o->aa;
-	bvh_ray r;
-	cam_ray(&c->c, fx, fy, &r.org, &r.dir);
-	r.tmin = 0;
-	r.tmax = INFINITY;
-	render_acc *a = &t->acc[slot];
+	render_acc *a = &t->acc[q->slot];
 	memset(a, 0, sizeof *a);
 	a->depth = INFINITY;
-	bvh_hit h;
-	if (!bvh_closest(c->b, &r, &h))
+	if (!found)
 		return;
+	bvh_hit h = *hp;
 	v3 n;
 	double d;
 	render_tri_plane(c->s, h.tri, &n, &d);
-	if (v3_dot(n, r.dir) > 0)
+	if (v3_dot(n, q->dir) > 0)
 		n = v3_neg(n), d = -d;
-	v3 p = v3_madd(r.org, r.dir, h.t);
+	v3 p = v3_madd(q->org, q->dir, h.t);
 	shade_point *sp = &t->pts[*npts];
 	sp->p = v3_madd(p, n, d - v3_dot(n, p));
 	sp->ng = n;
 	sp->ns = render_shading_normal(c->s, &h, n);
 	sp->tri = h.tri;
-	sp->sample = (uint32_t)(((uint64_t)py * (uint64_t)o->width + (uint64_t)px) * (uint64_t)(o->aa * o->aa) + (uint64_t)sub);
+	sp->sample = (uint32_t)(((uint64_t)q->py * (uint64_t)o->width + (uint64_t)q->px) * (uint64_t)(o->aa * o->aa) +
+				(uint64_t)q->sub);
 	a->hit = true;
-	a->depth = (float)(h.t * v3_len(r.dir));
+	a->depth = (float)(h.t * v3_len(q->dir));
 	render_key_of(c, h.tri, &t->keys[*npts]);
-	t->keys[*npts].slot = slot;
+	t->keys[*npts].slot = q->slot;
 	t->keys[*npts].point = (uint32_t)*npts;
 	(*npts)++;
+}
+
+/* Traces the batch's primary rays (a packet when they share an origin) and records their hits. */
+static void render_trace_batch(render_ctx *c, render_thread *t, const render_sample *q, int n, size_t *npts)
+{
+	v3 dirs[RENDER_BATCH];
+	double tmax[RENDER_BATCH];
+	bvh_hit hits[RENDER_BATCH];
+	uint8_t found[RENDER_BATCH];
+	bool shared = true;
+	for (int i = 0; i < n; i++) {
+		dirs[i] = q[i].dir, tmax[i] = INFINITY;
+		shared &= memcmp(&q[i].org, &q[0].org, sizeof q[0].org) == 0;
+	}
+	if (shared) {
+		bvh_closest_shared(c->b, q[0].org, 0, dirs, tmax, n, hits, found);
+	} else {
+		for (int i = 0; i < n; i++) {
+			bvh_ray r = { q[i].org, q[i].dir, 0, INFINITY };
+			found[i] = bvh_closest(c->b, &r, &hits[i]);
+		}
+	}
+	for (int i = 0; i < n; i++)
+		render_record(c, t, &q[i], found[i], &hits[i], npts);
+}
+
+/* Adds primary sample sub of pixel (px, py) to the batch, tracing the batch when full. */
+static void render_trace_sample(render_ctx *c, render_thread *t, int px, int py, int sub, uint32_t slot,
+				render_sample *batch, int *nb, size_t *npts)
+{
+	const render_opts *o = c->o;
+	double fx = px + ((sub % o->aa) + 0.5) / o->aa, fy = py + ((sub / o->aa) + 0.5) / o->aa;
+	render_sample *q = &batch[(*nb)++];
+	q->px = px, q->py = py, q->sub = sub, q->slot = slot;
+	cam_ray(&c->c, fx, fy, &q->org, &q->dir);
+	if (*nb == RENDER_BATCH) {
+		render_trace_batch(c, t, batch, *nb, npts);
+		*nb = 0;
+	}
 }
 
 /* Shades one group of points with one light through the mode's integrator. */
@@ -363,10 +408,14 @@ static int render_tile(void *ctx, int thread, size_t job)
 	if (render_thread_reserve(t, nslots) != 0)
 		return PN_EXIT_RESOURCE;
 	uint32_t slot = 0;
+	render_sample batch[RENDER_BATCH];
+	int nb = 0;
 	for (int y = y0; y < y1; y++)
 		for (int x = x0; x < x1; x++)
 			for (int sub = 0; sub < spp; sub++)
-				render_trace_sample(c, t, x, y, sub, slot++, &npts);
+				render_trace_sample(c, t, x, y, sub, slot++, batch, &nb, &npts);
+	if (nb > 0)
+		render_trace_batch(c, t, batch, nb, &npts);
 	if (render_shade_tile(c, t, npts) != 0)
 		return PN_EXIT_RESOURCE;
 	render_surface_channels(c, t, npts);
