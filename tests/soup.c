@@ -129,8 +129,10 @@ static vec sub(vec a, vec b) { return (vec){ a.x - b.x, a.y - b.y, a.z - b.z }; 
 static vec mul(vec a, double s) { return (vec){ a.x * s, a.y * s, a.z * s }; }
 /* a x b. */
 static vec cross(vec a, vec b) { return (vec){ a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x }; }
+/* |a|. */
+static double len(vec a) { return sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
 /* a / |a|. */
-static vec unit(vec a) { return mul(a, 1 / sqrt(a.x * a.x + a.y * a.y + a.z * a.z)); }
+static vec unit(vec a) { return mul(a, 1 / len(a)); }
 
 /* A random vector of length in [lo, hi), direction uniform on the sphere. */
 static vec rand_dir(gen *g, double lo, double hi)
@@ -223,7 +225,7 @@ static void add_coplanar(gen *g, soup *s)
 {
 	const vec *p = s->t[pick(g, s->n)];
 	vec n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-	if (!(n.x * n.x + n.y * n.y + n.z * n.z > 1e-12))
+	if (!(len(n) > 1e-6))
 		return;
 	n = unit(n);
 	vec q[3];
@@ -297,8 +299,7 @@ static void put_vec_exact(FILE *f, vec v)
 /* Writes an area light: centre c, axes u and v, radiance for a lit floor near 0.5. */
 static void put_area_light(FILE *f, vec c, vec u, vec v)
 {
-	double area = sqrt(cross(u, v).x * cross(u, v).x + cross(u, v).y * cross(u, v).y +
-			   cross(u, v).z * cross(u, v).z);
+	double area = len(cross(u, v));
 	fprintf(f, "light_source { ");
 	put_vec(f, c);
 	fprintf(f, " color rgb %.6g area_light ", 12 / area);
@@ -332,9 +333,8 @@ static void put_polygon_light(FILE *f, gen *g, vec c, vec u, vec v, bool notch)
 		put_vec_exact(f, p[i]);
 		fprintf(f, ", ");
 	}
-	fprintf(f, "color rgb %.6g%s }\n", 14 / (0.7 * sqrt(cross(u, v).x * cross(u, v).x + cross(u, v).y * cross(u, v).y +
-								  cross(u, v).z * cross(u, v).z)),
-		pick(g, 2) ? " two_sided" : "");
+	double area = 0.7 * len(cross(u, v)); /* about: the polygon fills 0.7 of its box */
+	fprintf(f, "color rgb %.6g%s }\n", 14 / area, pick(g, 2) ? " two_sided" : "");
 }
 
 /* Writes the light of the scene: one of five kinds by seed; returns the
