@@ -235,7 +235,7 @@ static v3 newell(const v3 *pts, size_t n)
 }
 
 /* Checks that pts[0 .. n) is a planar polygon of nonzero area (what names it). */
-static bool planar_polygon(sdl_state *P, const v3 *pts, size_t n, const diag_loc *at, const char *what)
+static bool planar_polygon(sdl_state *P, v3 *pts, size_t n, const diag_loc *at, const char *what)
 {
 	if (n < 3) {
 		ERR(P, at, "the %s needs at least 3 points, got %zu", what, n);
@@ -249,12 +249,21 @@ static bool planar_polygon(sdl_state *P, const v3 *pts, size_t n, const diag_loc
 		ERR(P, at, "the %s has no area", what);
 		return false;
 	}
-	v3 u = v3_scale(nv, 1 / len);
+	/* off the plane through the first point by more than 1e-4 of the
+	 * polygon's size (more than coordinates written with few digits would
+	 * be): not planar; else flattened onto the plane through the centroid */
+	v3 u = v3_scale(nv, 1 / len), c = { 0, 0, 0 };
+	double mag = 0;
+	for (size_t i = 0; i < n; i++)
+		c = v3_add(c, pts[i]), mag = fmax(mag, v3_maxabs(pts[i]));
+	c = v3_scale(c, 1.0 / (double)n);
 	for (size_t i = 1; i < n; i++)
-		if (fabs(v3_dot(u, v3_sub(pts[i], pts[0]))) > 1e-9 * size) {
+		if (fabs(v3_dot(u, v3_sub(pts[i], pts[0]))) > 1e-4 * size + 1e-12 * mag) {
 			ERR(P, at, "the %s is not planar (point %zu is off the plane of the others)", what, i + 1);
 			return false;
 		}
+	for (size_t i = 0; i < n; i++)
+		pts[i] = v3_sub(pts[i], v3_scale(u, v3_dot(u, v3_sub(pts[i], c))));
 	return true;
 }
 
