@@ -224,10 +224,10 @@ static void render_record(render_ctx *c, render_thread *t, const render_sample *
 /* Traces the batch's primary rays (a packet when they share an origin) and records their hits. */
 static void render_trace_batch(render_ctx *c, render_thread *t, const render_sample *q, int n, size_t *npts)
 {
-	v3 dirs[RENDER_BATCH];
-	double tmax[RENDER_BATCH];
+	v3 dirs[RENDER_BATCH] = { { 0, 0, 0 } };
+	double tmax[RENDER_BATCH] = { 0 };
 	bvh_hit hits[RENDER_BATCH];
-	uint8_t found[RENDER_BATCH];
+	uint8_t found[RENDER_BATCH] = { 0 };
 	bool shared = true;
 	for (int i = 0; i < n; i++) {
 		dirs[i] = q[i].dir, tmax[i] = INFINITY;
