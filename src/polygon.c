@@ -9,6 +9,14 @@
 /* Clips the convex polygon in[0..n) to the half-space nrm.x >= d (Sutherland-Hodgman). */
 int poly_clip(const v3 *in, int n, v3 nrm, double d, v3 *out)
 {
+	return poly_clip_labelled(in, NULL, n, nrm, d, out, NULL);
+}
+
+/* poly_clip that also labels each output edge (out[i] to out[i+1]) with the
+ * label of the input edge it lies on (lab[i]: the edge in[i] to in[i+1]), or
+ * -1 along the cut; lab and olab may be NULL. */
+int poly_clip_labelled(const v3 *in, const int *lab, int n, v3 nrm, double d, v3 *out, int *olab)
+{
 	int m = 0;
 	if (n <= 0)
 		return 0;
@@ -18,11 +26,15 @@ int poly_clip(const v3 *in, int n, v3 nrm, double d, v3 *out)
 		v3 b = in[i];
 		double db = v3_dot(nrm, b) - d;
 		if ((da >= 0) != (db >= 0)) {
-			double t = da / (da - db);
-			out[m++] = v3_madd(a, v3_sub(b, a), t);
+			if (olab)
+				olab[m] = db >= 0 ? lab[i > 0 ? i - 1 : n - 1] : -1;
+			out[m++] = v3_madd(a, v3_sub(b, a), da / (da - db));
 		}
-		if (db >= 0)
+		if (db >= 0) {
+			if (olab)
+				olab[m] = lab[i];
 			out[m++] = b;
+		}
 		a = b;
 		da = db;
 	}

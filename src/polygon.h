@@ -9,6 +9,10 @@
  * out must have room for n + 1 vertices (it may not alias in). Returns the
  * number of vertices of the result (0 when nothing is left). Orientation is kept. */
 int poly_clip(const v3 *in, int n, v3 nrm, double d, v3 *out);
+/* poly_clip that also labels each output edge (out[i] to out[i+1]) with the
+ * label of the input edge it lies on (lab[i]: the edge in[i] to in[i+1]), or
+ * -1 along the cut; lab and olab may be NULL. */
+int poly_clip_labelled(const v3 *in, const int *lab, int n, v3 nrm, double d, v3 *out, int *olab);
 
 /* Newell's vector of the polygon: its direction is the normal given by the
  * winding (counter-clockwise seen from where it points), its length twice the area. */

@@ -346,31 +346,6 @@ static bool shaft_outside(const v3 t[3], const bvh_plane *local, int nlocal)
 	return false;
 }
 
-/* Clips the convex polygon in[0..n) to nrm . x >= d like poly_clip, and
- * labels each output edge (from out[i] to out[i+1]) with the label of the
- * input edge it lies on, or -1 along the cut. */
-static int shaft_clip_labelled(const v3 *in, const int *lab, int n, v3 nrm, double d, v3 *out, int *olab)
-{
-	int m = 0;
-	v3 a = in[n - 1];
-	double da = v3_dot(nrm, a) - d;
-	for (int i = 0; i < n; i++) {
-		v3 b = in[i];
-		double db = v3_dot(nrm, b) - d;
-		if ((da >= 0) != (db >= 0)) {
-			olab[m] = db >= 0 ? lab[(i + n - 1) % n] : -1;
-			out[m++] = v3_madd(a, v3_sub(b, a), da / (da - db));
-		}
-		if (db >= 0) {
-			olab[m] = lab[i];
-			out[m++] = b;
-		}
-		a = b;
-		da = db;
-	}
-	return m >= 3 ? m : 0;
-}
-
 /* Clips triangle t (frame coordinates) to the wedge into o, and labels each
  * edge of o with the triangle edge it lies on (-1: a cut); false when nothing
  * useful is left. */
@@ -378,9 +353,9 @@ static bool shaft_clip_to_wedge(const shaft *sh, const v3 t[3], shaft_poly *o, i
 {
 	v3 a[SHAFT_POLY_MAX + 1];
 	int l0[3] = { 0, 1, 2 }, la[SHAFT_POLY_MAX + 1];
-	int n = shaft_clip_labelled(t, l0, 3, v3_make(0, 0, 1), sh->tol_l, a, la);
+	int n = poly_clip_labelled(t, l0, 3, v3_make(0, 0, 1), sh->tol_l, a, la);
 	if (n >= 3)
-		n = shaft_clip_labelled(a, la, n, sh->rn, sh->rd + sh->tol_r, o->v, lab);
+		n = poly_clip_labelled(a, la, n, sh->rn, sh->rd + sh->tol_r, o->v, lab);
 	if (n < 3)
 		return false;
 	double per = 0;
