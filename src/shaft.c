@@ -480,10 +480,11 @@ static int shaft_objects_for(shaft *sh, const scene *s)
 	return 0;
 }
 
-/* A directed edge of one of an object's triangles, for the closedness test. */
+/* A directed edge of a triangle (an object's, for the closedness test and
+ * adjacency; an occluder's, for merging patches). */
 typedef struct shaft_dedge {
 	uint64_t key; /* from << 32 | to, canonical ids */
-	uint32_t tri;
+	uint32_t tri; /* the triangle within its object, or the occluder */
 } shaft_dedge;
 
 /* Orders directed edges by key. */
@@ -989,12 +990,6 @@ typedef struct shaft_mtri {
 	int joined;    /* already part of a patch */
 } shaft_mtri;
 
-/* A directed edge of a mergeable triangle. */
-typedef struct shaft_medge {
-	uint64_t key; /* from << 32 | to, canonical ids */
-	uint32_t occ;
-} shaft_medge;
-
 /* A patch while it grows: boundary in winding order and all its vertices. */
 typedef struct shaft_patch {
 	uint32_t bid[SHAFT_POLY_MAX + 1];
@@ -1006,27 +1001,13 @@ typedef struct shaft_patch {
 	int nv, ntris, facing;
 } shaft_patch;
 
-/* Orders merge edges by key. */
-static int shaft_medge_cmp(const void *pa, const void *pb)
-{
-	uint64_t a = ((const shaft_medge *)pa)->key, b = ((const shaft_medge *)pb)->key;
-	return (a > b) - (a < b);
-}
-
 /* The occluder with the directed edge key, when exactly one has it; else -1. */
-static int64_t shaft_find_edge(const shaft_medge *e, size_t n, uint64_t key)
+static int64_t shaft_find_edge(const shaft_dedge *e, size_t n, uint64_t key)
 {
-	size_t lo = 0, hi = n;
-	while (lo < hi) {
-		size_t mid = lo + (hi - lo) / 2;
-		if (e[mid].key < key)
-			lo = mid + 1;
-		else
-			hi = mid;
-	}
-	if (lo >= n || e[lo].key != key || (lo + 1 < n && e[lo + 1].key == key))
+	size_t lo = shaft_dedge_find(e, n, key);
+	if (lo >= n || (lo + 1 < n && e[lo + 1].key == key))
 		return -1;
-	return e[lo].occ;
+	return e[lo].tri;
 }
 
 /* Which way the triangle t faces L': +1 its winding normal towards every point, -1 away, 0 neither. */
@@ -1119,7 +1100,7 @@ static bool shaft_patch_try(const shaft *sh, shaft_patch *p, int i, uint32_t w, 
 
 /* Grows a patch from triangle seed over neighbours across its boundary. */
 static void shaft_grow_patch(const shaft *sh, const shaft_poly *occ, shaft_mtri *mt,
-			     const shaft_medge *e, size_t ne, uint32_t seed, shaft_patch *p)
+			     const shaft_dedge *e, size_t ne, uint32_t seed, shaft_patch *p)
 {
 	p->nb = p->nv = 3;
 	p->ntris = 1;
@@ -1201,7 +1182,7 @@ static void shaft_emit_patch(const shaft *sh, const scene *s, const shaft_poly *
  * occluders: fewer tree nodes and fragments). */
 static int shaft_merge_patches(shaft *sh, const scene *s)
 {
-	size_t n = sh->nocc, need = n * (sizeof(shaft_mtri) + 3 * sizeof(shaft_medge) + sizeof(shaft_poly)) + 64;
+	size_t n = sh->nocc, need = n * (sizeof(shaft_mtri) + 3 * sizeof(shaft_dedge) + sizeof(shaft_poly)) + 64;
 	if (n < 2)
 		return 0;
 	if (!sh->canon && shaft_make_canon(sh, s) != 0)
@@ -1209,7 +1190,7 @@ static int shaft_merge_patches(shaft *sh, const scene *s)
 	if (!shaft_reserve(&sh->merge, &sh->merge_cap, need, 1))
 		return -1;
 	shaft_poly *copy = sh->merge;
-	shaft_medge *e = (shaft_medge *)(copy + n);
+	shaft_dedge *e = (shaft_dedge *)(copy + n);
 	shaft_mtri *mt = (shaft_mtri *)(e + 3 * n);
 	memcpy(copy, sh->occ, n * sizeof *copy);
 	size_t ne = 0;
@@ -1222,9 +1203,9 @@ static int shaft_merge_patches(shaft *sh, const scene *s)
 			mt[k].c[i] = sh->canon[tr->v[i]];
 		if (mt[k].facing)
 			for (int i = 0; i < 3; i++)
-				e[ne++] = (shaft_medge){ ((uint64_t)mt[k].c[i] << 32) | mt[k].c[(i + 1) % 3], (uint32_t)k };
+				e[ne++] = (shaft_dedge){ ((uint64_t)mt[k].c[i] << 32) | mt[k].c[(i + 1) % 3], (uint32_t)k };
 	}
-	qsort(e, ne, sizeof *e, shaft_medge_cmp);
+	qsort(e, ne, sizeof *e, shaft_dedge_cmp);
 	sh->nocc = 0;
 	for (size_t k = 0; k < n; k++) {
 		if (mt[k].joined)
