@@ -465,7 +465,7 @@ static double render_scene_scale(const scene *s)
 }
 
 /* The primary sample whose trees --trace-queries follows. */
-static uint32_t render_traced_sample(const render_opts *o)
+static uint32_t render_trace_target(const render_opts *o)
 {
 	return (uint32_t)(((uint64_t)o->trace_y * (uint64_t)o->width + (uint64_t)o->trace_x) * (uint64_t)(o->aa * o->aa));
 }
@@ -480,7 +480,7 @@ static int render_threads_new(render_ctx *c, int n)
 		if (c->o->mode == RENDER_EXACT && !(c->th[i].ex = exact_worker_new(c->s, c->b, c->o->seed)))
 			return -1;
 		if (c->th[i].ex && c->o->trace)
-			exact_worker_trace(c->th[i].ex, render_traced_sample(c->o), c->o->trace);
+			exact_worker_trace(c->th[i].ex, render_trace_target(c->o), c->o->trace);
 		if (c->o->mode == RENDER_STOCHASTIC && !(c->th[i].st = stoch_worker_new(c->s, c->b, &c->o->stoch)))
 			return -1;
 	}
