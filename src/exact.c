@@ -22,6 +22,10 @@
 #endif
 /* ... at most this many times over. */
 #define EXACT_SPLIT_DEPTH 10
+/* A split halves the light rather than the points only when L' is this many
+ * times wider than the points: halving the points halves each tree's
+ * queries, halving the light makes every point query two trees. */
+#define EXACT_SPLIT_LIGHT_RATIO 16
 
 struct exact_worker {
 	const scene *s;
@@ -393,8 +397,8 @@ static int exact_split_points(exact_worker *w, exact_job *j, uint32_t *idx, uint
 }
 
 /* Shades the pass's points through one tree, or, when its shaft holds many
- * occluders, splits it first (the light or the points in two, whichever is
- * wider), so that every tree stays simple. */
+ * occluders, splits it first (the points in two, or the light when it is
+ * much wider), so that every tree stays simple. */
 static int exact_refine(exact_worker *w, exact_job *j, uint32_t *idx, uint64_t path, int depth)
 {
 	shaft *sh = &w->sh;
@@ -405,7 +409,7 @@ static int exact_refine(exact_worker *w, exact_job *j, uint32_t *idx, uint64_t p
 			double dl, dq;
 			exact_long_axis(sv.light, (size_t)sv.nlight, &dl);
 			exact_long_axis(sv.pts, sv.npts, &dq);
-			rc = dl >= dq || sv.npts == 1 ? exact_split_light(w, j, idx, path, depth, &sv)
+			rc = dl >= EXACT_SPLIT_LIGHT_RATIO * dq || sv.npts == 1 ? exact_split_light(w, j, idx, path, depth, &sv)
 						      : exact_split_points(w, j, idx, path, depth, &sv);
 		}
 		exact_unsave(&sv);
