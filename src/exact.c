@@ -200,7 +200,6 @@ static bool exact_blocked(void *ctx, v3 p, double u, double v)
 {
 	exact_worker *w = ctx;
 	w->st.segment_tests++;
-	if (getenv("TWICE")) (void)shaft_segment_blocked(&w->sh, w->b, p, u + 1e-12, v);
 	return shaft_segment_blocked(&w->sh, w->b, p, u, v);
 }
 
