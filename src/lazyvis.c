@@ -84,6 +84,7 @@ struct lv_tree {
 	lv_pair *pairs;       /* entries and the chain slots they reach */
 	size_t pair_cap;
 	uint64_t key, draws;
+	int64_t cover;        /* the occluder that last covered a whole fragment, or -1 */
 	/* the tree's pools, reset per pass */
 	lv_node *nodes;
 	size_t nnodes, node_cap;
@@ -321,6 +322,7 @@ int lv_reset(lv_tree *t, const v3 *light, int nlight, const v3 *q, int nq, int s
 	t->tol_len = LV_EPS_LEN * t->scale;
 	t->key = key;
 	t->draws = 0;
+	t->cover = -1;
 	if (!lv_reserve((void **)&t->occ, &t->occ_cap, nocc ? nocc : 1, sizeof *t->occ))
 		return -1;
 	for (size_t i = 0; i < nocc; i++) {
@@ -926,6 +928,24 @@ static int lv_union_decide(lv_tree *t, const lv_pt *f, uint32_t n, uint32_t np, 
 	return LV_UNDEFINED;
 }
 
+/* The bounds of fragment f: lowest u and v, then highest u and v. */
+static void lv_bounds(const lv_pt *f, uint32_t n, double *box)
+{
+	box[0] = box[1] = INFINITY;
+	box[2] = box[3] = -INFINITY;
+	for (uint32_t k = 0; k < n; k++) {
+		box[0] = lv_min(box[0], f[k].u), box[1] = lv_min(box[1], f[k].v);
+		box[2] = lv_max(box[2], f[k].u), box[3] = lv_max(box[3], f[k].v);
+	}
+}
+
+/* True when the occluder that last covered a fragment covers f too: a
+ * neighbouring point's light is often hidden by the same one. */
+static bool lv_covered_again(lv_tree *t, const lv_pt *f, uint32_t n, const double *box)
+{
+	return t->cover >= 0 && lv_relate(t, (uint32_t)t->cover, f, n, box) == LV_COVERS;
+}
+
 /* Decides an UNDEFINED leaf for the current fragment without growing the tree
  * when its occluders all miss it (LV_VISIBLE) or one covers it (LV_INVISIBLE);
  * else returns LV_UNDEFINED with *chosen a random occluder that overlaps the
@@ -933,11 +953,10 @@ static int lv_union_decide(lv_tree *t, const lv_pt *f, uint32_t n, uint32_t np, 
 static int lv_leaf_test(lv_tree *t, int32_t leaf, const lv_pt *f, uint32_t n, uint32_t *chosen)
 {
 	uint32_t off = (uint32_t)t->nodes[leaf].a, cnt = (uint32_t)t->nodes[leaf].b, np = 0;
-	double box[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
-	for (uint32_t k = 0; k < n; k++) {
-		box[0] = lv_min(box[0], f[k].u), box[1] = lv_min(box[1], f[k].v);
-		box[2] = lv_max(box[2], f[k].u), box[3] = lv_max(box[3], f[k].v);
-	}
+	double box[4];
+	lv_bounds(f, n, box);
+	if (lv_covered_again(t, f, n, box))
+		return LV_INVISIBLE;
 	double cap = (box[2] - box[0]) * (box[3] - box[1]), total = 0, tol = 1e-9 * t->scale;
 	size_t ns = 0;
 	for (uint32_t j = 0; j < cnt; j++)
@@ -954,8 +973,10 @@ static int lv_leaf_test(lv_tree *t, int32_t leaf, const lv_pt *f, uint32_t n, ui
 			continue;
 		}
 		int r = lv_relate(t, e, f, n, box);
-		if (r == LV_COVERS)
+		if (r == LV_COVERS) {
+			t->cover = e;
 			return LV_INVISIBLE;
+		}
 		if (r == LV_PARTIAL && lv_add_partial(t, &np, &total, e, cap) != 0)
 			return -1;
 	}
@@ -1100,6 +1121,19 @@ int lv_query(lv_tree *t, v3 p, lv_result *res)
 		for (size_t i = 0; i < t->nlines; i++)
 			t->lines[i].stamp = 0;
 		t->stamp = 1;
+	}
+	double box[4];
+	lv_bounds(t->light, (uint32_t)t->nlight, box);
+	if (lv_covered_again(t, t->light, (uint32_t)t->nlight, box)) {
+		/* all of L' hidden behind one occluder: no need to walk the tree */
+		if (lv_emit(t, t->light, (uint32_t)t->nlight, 0) != 0)
+			return -1;
+		res->pts = t->out;
+		res->frags = t->frags;
+		res->nfrags = 1;
+		res->nvisible = 0;
+		res->whole = -1;
+		return 0;
 	}
 	size_t nvisible = 0;
 	while (depth > 0) {
