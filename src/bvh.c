@@ -242,9 +242,34 @@ static void edges_exact(int lanes, f4 ax, f4 ay, f4 bx, f4 by, f4 cx, f4 cy, f4 
 	*u = f4_load(uu), *v = f4_load(vv), *w = f4_load(ww);
 }
 
+/* A bound of the float error of t * det (the watertight test's numerator),
+ * per lane, from the magnitudes of the sheared vertices and edge functions
+ * (the error analysis of Pharr, Jakob and Humphreys' watertight test, with the
+ * origin's own rounding to float added): it grows without bound as the ray
+ * grazes the triangle. */
+static inline f4 t_error(f4 ax, f4 ay, f4 az, f4 bx, f4 by, f4 bz, f4 cx, f4 cy, f4 cz, f4 u, f4 v, f4 w,
+			 float omag)
+{
+	const float eps = 0x1p-24f * 1.01f, g2 = 2 * eps, g3 = 3 * eps, g5 = 5 * eps;
+	f4 mx = f4_max(f4_max(f4_abs(ax), f4_abs(bx)), f4_abs(cx));
+	f4 my = f4_max(f4_max(f4_abs(ay), f4_abs(by)), f4_abs(cy));
+	f4 mz = f4_max(f4_max(f4_abs(az), f4_abs(bz)), f4_abs(cz));
+	f4 me = f4_max(f4_max(f4_abs(u), f4_abs(v)), f4_abs(w));
+	f4 org = f4_set1(2 * eps * omag);
+	f4 dz = f4_add(f4_mul(f4_set1(g3), mz), org);
+	f4 dx = f4_add(f4_mul(f4_set1(g5), f4_add(mx, mz)), org);
+	f4 dy = f4_add(f4_mul(f4_set1(g5), f4_add(my, mz)), org);
+	f4 de = f4_mul(f4_set1(2), f4_add(f4_mul(f4_set1(g2), f4_mul(mx, my)), f4_add(f4_mul(dy, mx), f4_mul(dx, my))));
+	f4 sum = f4_add(f4_add(f4_mul(f4_set1(g3), f4_mul(me, mz)), f4_mul(de, mz)), f4_mul(dz, me));
+	return f4_mul(f4_set1(2 * 3), sum);
+}
+
 /* Watertight test of the four triangles of bl: returns the mask of lanes hit
- * with lo < t < hi (per lane), and their t (internal units) in *t. */
-static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir *rd, f4 lo, f4 hi, f4 *t)
+ * with lo < t < hi (per lane), and their t (internal units) in *t. Lanes
+ * whose float t may be off by more than band (the ray grazes the triangle)
+ * are kept whatever their t, and flagged in *graze for a decision in double. */
+static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir *rd, f4 lo, f4 hi, f4 band,
+			    f4 *t, int *graze)
 {
 	f4 ax, ay, az, bx, by, bz, cx, cy, cz, zero = f4_set1(0.0f);
 	shear_vertex(bl, 0, ro, rd, &ax, &ay, &az);
@@ -259,15 +284,18 @@ static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir
 	int neg = f4_lt(u, zero) | f4_lt(v, zero) | f4_lt(w, zero);
 	int pos = f4_lt(zero, u) | f4_lt(zero, v) | f4_lt(zero, w);
 	int mask = 15 & ~(neg & pos);
+	*graze = 0;
 	if (!mask)
 		return 0;
 	f4 det = f4_add(f4_add(u, v), w);
 	f4 tt = f4_add(f4_add(f4_mul(u, az), f4_mul(v, bz)), f4_mul(w, cz));
 	tt = f4_xorsign(tt, det);
 	det = f4_abs(det);
-	mask &= f4_lt(f4_mul(lo, det), tt) & f4_lt(tt, f4_mul(hi, det));
+	int grazing = f4_lt(f4_mul(det, band), t_error(ax, ay, az, bx, by, bz, cx, cy, cz, u, v, w, ro->omag));
+	mask &= (f4_lt(f4_mul(lo, det), tt) & f4_lt(tt, f4_mul(hi, det))) | grazing;
 	if (mask)
 		*t = f4_div(tt, det);
+	*graze = grazing & mask;
 	return mask;
 }
 
@@ -305,16 +333,20 @@ static double plane_t_cached(const bvh *b, plane_cache *pc, uint32_t tri, const 
 	return pc->num[k] / v3_dot(pc->n[k], ray_vector(b, r->dir));
 }
 
-/* Whether a float hit at internal t (within band of the user's interval) on
+/* Whether a float hit at internal *t (within band of the user's interval) on
  * lane j of bl lies inside that open interval, deciding in double when t is
- * within band of an end. */
-static bool hit_inside(const bvh *b, const ray_org *ro, const ray_dir *rd, const bvh_tri4 *bl, int j, float t,
-		       float band)
+ * within band of an end or the ray grazes the triangle; *t becomes the
+ * double t (internal units) when it was computed. */
+static bool hit_inside(const bvh *b, const ray_org *ro, const ray_dir *rd, const bvh_tri4 *bl, int j, bool graze,
+		       float band, float *t)
 {
-	if (t > rd->tmin + band && t < rd->tmax - band)
+	if (!graze && *t > rd->tmin + band && *t < rd->tmax - band)
 		return true;
 	double td = plane_t_cached(b, ro->pc, bl->id[j] & ~BVH_ID_NO_SHADOW, rd->user);
-	return td > rd->user->tmin && td < rd->user->tmax;
+	if (!(td > rd->user->tmin && td < rd->user->tmax))
+		return false;
+	*t = t_internal(td, rd->conv);
+	return true;
 }
 
 /* Index of the lowest set bit of a non-zero mask. */
@@ -336,10 +368,12 @@ static bool leaf_occluded(const bvh *b, bvh_ref ref, const ray_org *ro, const ra
 	const bvh_tri4 *bl = &b->blocks[bvh_ref_first(ref)];
 	for (uint32_t i = 0, n = bvh_ref_blocks(ref); i < n; i++, bl++) {
 		f4 t, band = block_band(bl, ro);
-		int m = block_hit(bl, ro, rd, f4_sub(f4_set1(rd->tmin), band), f4_add(f4_set1(rd->tmax), band), &t);
+		int graze, m = block_hit(bl, ro, rd, f4_sub(f4_set1(rd->tmin), band), f4_add(f4_set1(rd->tmax), band), band,
+					 &t, &graze);
 		for (m &= casters(bl); m; m &= m - 1) {
 			int j = mask_first(m);
-			if (hit_inside(b, ro, rd, bl, j, f4_lane(t, j), f4_lane(band, j)))
+			float tj = f4_lane(t, j);
+			if (hit_inside(b, ro, rd, bl, j, graze >> j & 1, f4_lane(band, j), &tj))
 				return true;
 		}
 	}
@@ -718,11 +752,12 @@ static void leaf_closest(const bvh *b, bvh_ref ref, const ray_org *ro, const ray
 	for (uint32_t i = 0, n = bvh_ref_blocks(ref); i < n; i++, bl++) {
 		f4 t, band = block_band(bl, ro);
 		f4 hi = f4_min(f4_add(f4_set1(rd->tmax), band), f4_set1(c->t));
-		int m = block_hit(bl, ro, rd, f4_sub(f4_set1(rd->tmin), band), hi, &t);
+		int graze, m = block_hit(bl, ro, rd, f4_sub(f4_set1(rd->tmin), band), hi, band, &t, &graze);
 		for (; m; m &= m - 1) {
 			int j = mask_first(m);
 			float tj = f4_lane(t, j);
-			if (tj < c->t && hit_inside(b, ro, rd, bl, j, tj, f4_lane(band, j))) {
+			bool g = graze >> j & 1;
+			if ((g || tj < c->t) && hit_inside(b, ro, rd, bl, j, g, f4_lane(band, j), &tj) && tj < c->t) {
 				c->t = tj, c->id = bl->id[j];
 				/* hit_finish reads it: start the likely cache miss now */
 				__builtin_prefetch(&b->s->tris[c->id & ~BVH_ID_NO_SHADOW]);

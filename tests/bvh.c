@@ -648,8 +648,58 @@ static void check_threads(void)
 	scene_free(&s);
 }
 
+/* Rays leaving a point of a triangle at grazing angles, with tmin just above
+ * zero, never hit it (the float test's error grows without bound as the ray
+ * nears the plane, so such hits are decided in double); rays arriving at a
+ * grazing angle from above do hit it inside their interval. */
+static void check_grazing(void)
+{
+	rng r = { 0x9e3779b97f4a7c15ull };
+	int spurious = 0, missed = 0, trials = 0, arriving = 0;
+	for (int i = 0; i < 4000; i++) {
+		scene s = scene_alloc(3, 1);
+		double size = pow(10, rng_range(&r, -3, 0)), off = pow(10, rng_range(&r, -1, 3));
+		v3 c = v3_scale(rng_dir(&r), off);
+		for (int k = 0; k < 3; k++)
+			s.pos[k] = v3_madd(c, rng_cube(&r, 1), size);
+		tri_set(&s, 0, 0, 1, 2, 0);
+		bvh *b = bvh_build(&s, 1);
+		v3 e1 = v3_sub(s.pos[1], s.pos[0]), e2 = v3_sub(s.pos[2], s.pos[0]), n = v3_cross(e1, e2);
+		double nl = v3_len(n);
+		if (b && nl > 1e-6 * size * size) {
+			n = v3_scale(n, 1 / nl);
+			double a = rng_range(&r, 0.05, 0.45), bb = rng_range(&r, 0.05, 0.45);
+			v3 o = v3_add(s.pos[0], v3_add(v3_scale(e1, a), v3_scale(e2, bb)));
+			v3 along = v3_norm(v3_sub(rng_dir(&r), v3_scale(n, 0)));
+			along = v3_norm(v3_sub(along, v3_scale(n, v3_dot(along, n))));
+			double ang = pow(10, rng_range(&r, -4, -1.3));
+			v3 up = v3_add(v3_scale(along, cos(ang)), v3_scale(n, sin(ang)));
+			double len = size * rng_range(&r, 0.1, 1);
+			bvh_ray away = { o, v3_scale(up, len), 1e-3, 1 };
+			bvh_hit h;
+			spurious += bvh_occluded(b, &away) || bvh_closest(b, &away, &h);
+			/* the same line backwards from above: it meets the triangle at t = 1 */
+			v3 from = v3_madd(o, up, len);
+			bvh_ray in = { from, v3_scale(up, -len), 0, 1.001 };
+			/* counted where float rounding of the coordinates (about 1e-7 of
+			 * their size, along the normal) cannot move the crossing out of it */
+			if (1e-6 * fmax(off, size) / sin(ang) < 0.01 * size) {
+				missed += !bvh_occluded(b, &in) || !bvh_closest(b, &in, &h);
+				arriving++;
+			}
+			trials++;
+		}
+		bvh_free(b);
+		free(s.pos);
+		free(s.tris);
+	}
+	tap_ok(spurious == 0, "grazing rays leaving a triangle past tmin: %d of %d hit it", spurious, trials);
+	tap_ok(missed == 0 && arriving > trials / 4, "grazing rays arriving at a triangle: %d of %d missed it", missed, arriving);
+}
+
 int main(void)
 {
+	check_grazing();
 	check_tiny();
 	check_soup(1, 1, 2000, 1, false);
 	check_soup(2, 7, 4000, 1, true);
