@@ -328,7 +328,7 @@ int lv_reset(lv_tree *t, const v3 *light, int nlight, const v3 *q, int nq, int s
 	for (size_t i = 0; i < nocc; i++) {
 		const shaft_poly *o = &occ[sel ? sel[i] : i];
 		v3 lo = o->v[0], hi = lo;
-		for (int k = 1; k < o->nall; k++)
+		for (int k = 1; k < o->n; k++)
 			lo = v3_min(lo, o->v[k]), hi = v3_max(hi, o->v[k]);
 		t->occ[i] = (lv_occ){ o, -1, 0, lo, hi };
 	}
@@ -394,8 +394,8 @@ static int lv_prepare(lv_tree *t, lv_occ *o)
 		double d = v3_dot(nrm, v3_sub(t->light3[i], p->v[0]));
 		lo = lv_min(lo, d), hi = lv_max(hi, d);
 	}
-	bool reverse = !p->patch && lo >= -t->tol_len && hi > t->tol_len;
-	o->two_sided = !p->patch && !reverse && !(hi <= t->tol_len && lo < -t->tol_len);
+	bool reverse = lo >= -t->tol_len && hi > t->tol_len;
+	o->two_sided = !reverse && !(hi <= t->tol_len && lo < -t->tol_len);
 	o->first_line = (int32_t)t->nlines;
 	for (int i = 0; i < p->n; i++) {
 		int j = (i + 1) % p->n;
@@ -598,7 +598,7 @@ static int64_t lv_insert_entries(lv_tree *t, uint32_t off, uint32_t cnt, uint32_
 			continue;
 		if (e < t->nocc) {
 			const shaft_poly *o = t->occ[e].poly;
-			mask = lv_chain_mask(t, o->v, o->nall, first, k, two, &mixed);
+			mask = lv_chain_mask(t, o->v, o->n, first, k, two, &mixed);
 		} else {
 			const lv_cluster *c = &t->clusters[e - t->nocc];
 			v3 corner[8];
@@ -666,17 +666,7 @@ static const lv_proj *lv_projection(lv_tree *t, uint32_t i)
 	const shaft_poly *o = t->occ[i].poly;
 	v3 p = t->p, c[SHAFT_POLY_MAX + 1];
 	double zmax = p.z * (1 - 1e-6);
-	int n = o->n;
-	if (o->patch) {
-		/* a patch cannot be cut by a plane: seen from p only when wholly nearer the light */
-		for (int k = 0; k < n; k++)
-			if (!(o->v[k].z < zmax))
-				n = -1;
-		if (n > 0)
-			memcpy(c, o->v, (size_t)n * sizeof *c);
-	} else {
-		n = poly_clip(o->v, o->n, v3_make(0, 0, -1), -zmax, c);
-	}
+	int n = poly_clip(o->v, o->n, v3_make(0, 0, -1), -zmax, c);
 	pr->n = n;
 	pr->lo_u = pr->lo_v = INFINITY;
 	pr->hi_u = pr->hi_v = -INFINITY;
@@ -1158,9 +1148,9 @@ int lv_query(lv_tree *t, v3 p, lv_result *res)
 		}
 		int kind = nd.kind;
 		if (kind == LV_UNIFORM) {
-			/* the first line through the cell decides it for good */
+			/* one line decides the fragment, not the cell: the lines of a
+			 * cell through different points need not form one piece */
 			kind = lv_uniform_kind(t, t->arena + e->off, e->n);
-			t->nodes[e->node].kind = kind;
 		}
 		if (kind == LV_UNDEFINED) {
 			uint32_t chosen = 0;

@@ -22,8 +22,10 @@ enum lv_kind {
 	LV_VISIBLE,   /* lines that meet no occluder */
 	LV_INVISIBLE, /* lines that meet one */
 	LV_UNDEFINED, /* not decided yet: holds the occluders still to insert */
-	LV_UNIFORM    /* no occluder edge bounds the hidden lines inside it: all
-		       * hidden or all visible, as one segment test tells */
+	LV_UNIFORM    /* no listed occluder meets it: the fragment of one query
+		       * point is all hidden or all visible, as one segment test
+		       * tells (the cell as a whole need not be: its lines through
+		       * different points can form separate pieces) */
 };
 
 /* Whether the segment from query point p to light point (u, v, 0) (frame

@@ -46,7 +46,6 @@ void shaft_free(shaft *sh)
 	free(sh->met);
 	free(sh->canon);
 	free(sh->adj);
-	free(sh->merge);
 	free(sh->sel);
 	shaft_init(sh);
 }
@@ -363,8 +362,7 @@ static bool shaft_clip_to_wedge(const shaft *sh, const v3 t[3], shaft_poly *o, i
 		per += v3_len(v3_sub(o->v[(i + 1) % n], o->v[i]));
 	if (!(poly_area(o->v, n) > 1e-12 * per * per))
 		return false;
-	o->n = o->nall = n;
-	o->patch = 0;
+	o->n = n;
 	o->nbmask = 0;
 	return true;
 }
@@ -480,11 +478,10 @@ static int shaft_objects_for(shaft *sh, const scene *s)
 	return 0;
 }
 
-/* A directed edge of a triangle (an object's, for the closedness test and
- * adjacency; an occluder's, for merging patches). */
+/* A directed edge of an object's triangle, for the closedness test and adjacency. */
 typedef struct shaft_dedge {
 	uint64_t key; /* from << 32 | to, canonical ids */
-	uint32_t tri; /* the triangle within its object, or the occluder */
+	uint32_t tri; /* the triangle within its object */
 } shaft_dedge;
 
 /* Orders directed edges by key. */
@@ -983,248 +980,6 @@ static int shaft_keep_candidates(shaft *sh, const scene *s, size_t ncand)
 	return 0;
 }
 
-/* What merging knows of one occluder. */
-typedef struct shaft_mtri {
-	uint32_t c[3]; /* canonical vertex ids, in winding order */
-	int facing;    /* +1: its winding normal faces every point of L', -1: none, 0: not mergeable */
-	int joined;    /* already part of a patch */
-} shaft_mtri;
-
-/* A patch while it grows: boundary in winding order and all its vertices. */
-typedef struct shaft_patch {
-	uint32_t bid[SHAFT_POLY_MAX + 1];
-	uint32_t btri[SHAFT_POLY_MAX + 1]; /* the occluder whose edge starts at bid[i] */
-	v3 bp[SHAFT_POLY_MAX + 1];
-	int nb;
-	uint32_t vid[SHAFT_POLY_VERTS];
-	v3 vp[SHAFT_POLY_VERTS];
-	int nv, ntris, facing;
-} shaft_patch;
-
-/* The occluder with the directed edge key, when exactly one has it; else -1. */
-static int64_t shaft_find_edge(const shaft_dedge *e, size_t n, uint64_t key)
-{
-	size_t lo = shaft_dedge_find(e, n, key);
-	if (lo >= n || (lo + 1 < n && e[lo + 1].key == key))
-		return -1;
-	return e[lo].tri;
-}
-
-/* Which way the triangle t faces L': +1 its winding normal towards every point, -1 away, 0 neither. */
-static int shaft_facing(const shaft *sh, const v3 *t)
-{
-	v3 n = v3_cross(v3_sub(t[1], t[0]), v3_sub(t[2], t[0]));
-	double tol = 1e-9 * v3_len(n) * sh->scale, lo = INFINITY, hi = -INFINITY;
-	for (int i = 0; i < sh->nlight; i++) {
-		double d = v3_dot(n, v3_sub(sh->light[i], t[0]));
-		lo = fmin(lo, d), hi = fmax(hi, d);
-	}
-	return lo > tol ? 1 : hi < -tol ? -1 : 0;
-}
-
-/* True when the unclipped triangle t lies inside the wedge with its margins. */
-static bool shaft_inside_wedge(const shaft *sh, const v3 *t)
-{
-	for (int i = 0; i < 3; i++)
-		if (!(t[i].z > sh->tol_l) || !(v3_dot(sh->rn, t[i]) > sh->rd + sh->tol_r))
-			return false;
-	return true;
-}
-
-/* True when the corner a, b, c of a boundary (winding order) turns the way
- * of a convex outline as seen from every vertex of L' (facing: the patch's). */
-static bool shaft_corner_ok(const shaft *sh, v3 a, v3 b, v3 c, int facing)
-{
-	v3 e1 = v3_sub(b, a), e2 = v3_sub(c, b);
-	double l1 = v3_len(e1), l2 = v3_len(e2);
-	if (v3_len(v3_cross(e1, e2)) <= 1e-12 * l1 * l2)
-		return v3_dot(e1, e2) > 0; /* a straight corner */
-	for (int i = 0; i < sh->nlight; i++) {
-		v3 x = sh->light[i];
-		double d = v3_dot(v3_sub(a, x), v3_cross(v3_sub(b, x), v3_sub(c, x)));
-		if (!(-facing * d > 1e-10 * l1 * l2 * v3_len(v3_sub(b, x))))
-			return false;
-	}
-	return true;
-}
-
-/* True when every corner of the boundary passes shaft_corner_ok. */
-static bool shaft_loop_ok(const shaft *sh, const v3 *b, int n, int facing)
-{
-	for (int i = 0; i < n; i++)
-		if (!shaft_corner_ok(sh, b[(i + n - 1) % n], b[i], b[(i + 1) % n], facing))
-			return false;
-	return true;
-}
-
-/* True when canonical vertex id is one of the patch's vertices. */
-static bool shaft_patch_has(const shaft_patch *p, uint32_t id)
-{
-	for (int i = 0; i < p->nv; i++)
-		if (p->vid[i] == id)
-			return true;
-	return false;
-}
-
-/* Tries to add triangle o (its winding (b_i+1, b_i, w) shares boundary edge i)
- * to the patch: a new boundary vertex w, or a filled corner. */
-static bool shaft_patch_try(const shaft *sh, shaft_patch *p, int i, uint32_t w, v3 wp, uint32_t o)
-{
-	shaft_patch q = *p;
-	int n = p->nb, prev = (i + n - 1) % n, next2 = (i + 2) % n;
-	if (w == p->bid[prev] || w == p->bid[next2]) {
-		if (n <= 3)
-			return false;
-		int drop = w == p->bid[prev] ? i : (i + 1) % n; /* the corner the triangle fills */
-		int before = (drop + n - 1) % n;                /* its edge now spans the corner */
-		for (int k = drop; k + 1 < n; k++)
-			q.bid[k] = q.bid[k + 1], q.bp[k] = q.bp[k + 1], q.btri[k] = q.btri[k + 1];
-		q.btri[before < drop ? before : before - 1] = o;
-		q.nb = n - 1;
-	} else {
-		if (shaft_patch_has(p, w) || n >= SHAFT_POLY_MAX || p->nv >= SHAFT_POLY_VERTS)
-			return false;
-		for (int k = n; k > i + 1; k--)
-			q.bid[k] = q.bid[k - 1], q.bp[k] = q.bp[k - 1], q.btri[k] = q.btri[k - 1];
-		q.bid[i + 1] = w, q.bp[i + 1] = wp;
-		q.btri[i] = q.btri[i + 1] = o;
-		q.nb = n + 1;
-		q.vid[q.nv] = w, q.vp[q.nv] = wp, q.nv++;
-	}
-	if (!shaft_loop_ok(sh, q.bp, q.nb, q.facing))
-		return false;
-	q.ntris++;
-	*p = q;
-	return true;
-}
-
-/* Grows a patch from triangle seed over neighbours across its boundary. */
-static void shaft_grow_patch(const shaft *sh, const shaft_poly *occ, shaft_mtri *mt,
-			     const shaft_dedge *e, size_t ne, uint32_t seed, shaft_patch *p)
-{
-	p->nb = p->nv = 3;
-	p->ntris = 1;
-	p->facing = mt[seed].facing;
-	for (int k = 0; k < 3; k++) {
-		p->bid[k] = p->vid[k] = mt[seed].c[k];
-		p->bp[k] = p->vp[k] = occ[seed].v[k];
-		p->btri[k] = seed;
-	}
-	mt[seed].joined = 1;
-	for (bool grew = true; grew;) {
-		grew = false;
-		for (int i = 0; i < p->nb; i++) {
-			uint32_t a = p->bid[i], b = p->bid[(i + 1) % p->nb];
-			int64_t o = shaft_find_edge(e, ne, ((uint64_t)b << 32) | a);
-			if (o < 0 || mt[o].joined || mt[o].facing != p->facing)
-				continue;
-			int k = 0;
-			while (k < 3 && (mt[o].c[k] == a || mt[o].c[k] == b))
-				k++;
-			if (k < 3 && shaft_patch_try(sh, p, i, mt[o].c[k], occ[o].v[k], (uint32_t)o)) {
-				mt[o].joined = 1;
-				grew = true;
-			}
-		}
-	}
-}
-
-/* The third vertex of the triangle across boundary edge i of the patch
- * (owned by occluder triangle occ[p->btri[i]]); false when there is none. */
-static bool shaft_patch_apex(const shaft *sh, const scene *s, const shaft_poly *occ, const shaft_patch *p,
-			     int i, v3 *apex)
-{
-	uint32_t id = occ[p->btri[i]].tri, a = p->bid[i], b = p->bid[(i + 1) % p->nb];
-	const scene_tri *tr = &s->tris[id];
-	for (int k = 0; k < 3; k++) {
-		if (sh->canon[tr->v[k]] != a || sh->canon[tr->v[(k + 1) % 3]] != b)
-			continue;
-		uint32_t u = sh->adj[3 * (size_t)id + (size_t)k];
-		if (u == SCENE_NONE)
-			return false;
-		*apex = shaft_apex(sh, s, u, a, b);
-		return true;
-	}
-	return false;
-}
-
-/* Writes a grown patch as an occluder, wound so that lines from L' through it
- * have side >= 0 (reversed when its winding faces L', as for single polygons),
- * with the neighbours across its boundary edges. */
-static void shaft_emit_patch(const shaft *sh, const scene *s, const shaft_poly *occ, const shaft_patch *p,
-			     uint32_t tri, shaft_poly *o)
-{
-	int n = p->nb, m = 0;
-	o->nbmask = 0;
-	for (int k = 0; k < n; k++) {
-		bool rev = p->facing > 0;
-		o->v[k] = rev ? p->bp[n - 1 - k] : p->bp[k];
-		/* edge k of the output is patch edge n-2-k reversed, or edge k */
-		int j = rev ? (2 * n - 2 - k) % n : k;
-		if (shaft_patch_apex(sh, s, occ, p, j, &o->nb[k]))
-			o->nbmask |= 1u << k;
-	}
-	m = n;
-	for (int k = 0; k < p->nv; k++) {
-		bool on = false;
-		for (int j = 0; j < n && !on; j++)
-			on = p->bid[j] == p->vid[k];
-		if (!on && m < SHAFT_POLY_VERTS)
-			o->v[m++] = p->vp[k];
-	}
-	o->n = n;
-	o->nall = m;
-	o->patch = 1;
-	o->tri = tri;
-}
-
-/* Merges adjacent occluder triangles that face L' into patches (fewer, larger
- * occluders: fewer tree nodes and fragments). */
-static int shaft_merge_patches(shaft *sh, const scene *s)
-{
-	size_t n = sh->nocc, need = n * (sizeof(shaft_mtri) + 3 * sizeof(shaft_dedge) + sizeof(shaft_poly)) + 64;
-	if (n < 2)
-		return 0;
-	if (!sh->canon && shaft_make_canon(sh, s) != 0)
-		return -1;
-	if (!shaft_reserve(&sh->merge, &sh->merge_cap, need, 1))
-		return -1;
-	shaft_poly *copy = sh->merge;
-	shaft_dedge *e = (shaft_dedge *)(copy + n);
-	shaft_mtri *mt = (shaft_mtri *)(e + 3 * n);
-	memcpy(copy, sh->occ, n * sizeof *copy);
-	size_t ne = 0;
-	for (size_t k = 0; k < n; k++) {
-		const scene_tri *tr = &s->tris[copy[k].tri];
-		bool whole = copy[k].n == 3 && shaft_inside_wedge(sh, copy[k].v);
-		mt[k].facing = whole ? shaft_facing(sh, copy[k].v) : 0;
-		mt[k].joined = 0;
-		for (int i = 0; i < 3; i++)
-			mt[k].c[i] = sh->canon[tr->v[i]];
-		if (mt[k].facing)
-			for (int i = 0; i < 3; i++)
-				e[ne++] = (shaft_dedge){ ((uint64_t)mt[k].c[i] << 32) | mt[k].c[(i + 1) % 3], (uint32_t)k };
-	}
-	qsort(e, ne, sizeof *e, shaft_dedge_cmp);
-	sh->nocc = 0;
-	for (size_t k = 0; k < n; k++) {
-		if (mt[k].joined)
-			continue;
-		shaft_patch p;
-		if (!mt[k].facing) {
-			sh->occ[sh->nocc++] = copy[k];
-			continue;
-		}
-		shaft_grow_patch(sh, copy, mt, e, ne, (uint32_t)k, &p);
-		if (p.ntris == 1)
-			sh->occ[sh->nocc++] = copy[k];
-		else
-			shaft_emit_patch(sh, s, copy, &p, copy[k].tri, &sh->occ[sh->nocc++]);
-	}
-	return 0;
-}
-
-/* Finds the pass's occluders: culled through the BVH, clipped to the wedge. */
 /* The section of the box (frame coordinates, 8 corners) by the plane through
  * its centre facing the frame's origin (the centre of L'); returns its size. */
 static int shaft_box_section(const v3 *c, v3 *out)
@@ -1292,8 +1047,7 @@ static int shaft_add_interiors(shaft *sh, const scene *s)
 			k = k >= 3 ? poly_clip(t, k, sh->rn, sh->rd + sh->tol_r, op->v) : 0;
 			if (k < 3 || k > SHAFT_POLY_MAX)
 				continue;
-			op->n = op->nall = k;
-			op->patch = 0;
+			op->n = k;
 			op->tri = SCENE_NONE;
 			op->nbmask = 0;
 			sh->nocc++;
@@ -1381,7 +1135,7 @@ int shaft_occluders(shaft *sh, const scene *s, const bvh *b)
 	if (shaft_bound(sh) != 0)
 		return -1;
 	size_t got = bvh_cull(b, sh->planes, sh->nplanes, &sh->cand, &sh->cand_cap);
-	if (got == (size_t)-1 || shaft_keep_candidates(sh, s, got) != 0 || shaft_merge_patches(sh, s) != 0 ||
+	if (got == (size_t)-1 || shaft_keep_candidates(sh, s, got) != 0 ||
 	    shaft_add_interiors(sh, s) != 0 || !shaft_reserve((void **)&sh->sel, &sh->sel_cap, sh->nocc ? sh->nocc : 1, sizeof *sh->sel))
 		return -1;
 	sh->nsel = sh->ninner = 0;
@@ -1399,7 +1153,7 @@ static bool shaft_poly_outside(const shaft_poly *o, const bvh_plane *pl, int np)
 {
 	for (int k = 0; k < np; k++) {
 		bool out = true;
-		for (int i = 0; i < o->nall && out; i++)
+		for (int i = 0; i < o->n && out; i++)
 			out = v3_dot(pl[k].n, o->v[i]) > pl[k].d;
 		if (out)
 			return true;

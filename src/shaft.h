@@ -13,23 +13,18 @@
 #include "scene.h"
 #include "shade.h"
 
-/* Most boundary vertices of an occluder (a triangle clipped by two planes
- * has at most 5; a merged patch at most this many). */
-#define SHAFT_POLY_MAX 16
-/* Most vertices of an occluder, boundary and interior. */
-#define SHAFT_POLY_VERTS 24
+/* Most vertices of an occluder: a triangle clipped by two planes has at
+ * most 5, a section of a box (6) clipped by two planes at most 8. */
+#define SHAFT_POLY_MAX 8
 /* Most planes a shaft has: L', R, and the band between their outlines. */
 #define SHAFT_MAX_PLANES 96
 
-/* An occluder in frame coordinates: a triangle clipped to the wedge (a convex
- * polygon), or a patch of adjacent triangles that all face every point of L'
- * and whose boundary looks convex from every point of L' and Q, so that the
- * lines from L' crossing it are those on one side of every boundary edge. */
+/* An occluder in frame coordinates: a triangle clipped to the wedge, or a
+ * section of a closed object's interior box (a convex polygon). */
 typedef struct shaft_poly {
-	v3 v[SHAFT_POLY_VERTS]; /* the boundary v[0 .. n), then interior vertices up to nall */
-	int n, nall;
-	int patch;    /* 1: a patch, wound so that lines from L' through it have side >= 0 */
-	uint32_t tri; /* the (first) scene triangle it came from; SCENE_NONE inside an object */
+	v3 v[SHAFT_POLY_MAX];
+	int n;
+	uint32_t tri; /* the scene triangle it came from; SCENE_NONE inside an object */
 	uint32_t nbmask; /* bit i: edge v[i] -> v[i+1] is a mesh edge shared with one other
 			  * shadow-casting triangle, whose third vertex is nb[i] */
 	v3 nb[SHAFT_POLY_MAX];
@@ -88,9 +83,6 @@ typedef struct shaft {
 	uint32_t *canon; /* vertex ids equal exactly when positions are */
 	uint32_t *adj;   /* per scene triangle and edge k (v[k] -> v[k+1]): the one other
 			  * triangle of its object with that edge, or SCENE_NONE */
-	/* scratch for merging triangles into patches */
-	void *merge;
-	size_t merge_cap;
 } shaft;
 
 /* Initialises an empty shaft (no memory held yet). */

@@ -1093,7 +1093,7 @@ static void test_stats(void)
 	exact_stats_add(w, &st);
 	tap_ok(rc == 0 && st.groups == 1 && st.queries == np, "stats: 1 group, %llu queries",
 	       (unsigned long long)st.queries);
-	tap_ok(st.occluders_sum == 10 && st.occluders_max == 10, "stats: occluders: the box but its back faces, its top as one patch, a section of its inside (%llu)",
+	tap_ok(st.occluders_sum == 11 && st.occluders_max == 11, "stats: occluders: the box's 10 triangles but its back faces, a section of its inside (%llu)",
 	       (unsigned long long)st.occluders_sum);
 	tap_ok(st.nodes_sum > 3 && st.peak_tree_bytes > 0 && st.fragments >= np,
 	       "stats: %llu nodes, %llu bytes, %llu visible fragments", (unsigned long long)st.nodes_sum,
