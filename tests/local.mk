@@ -2,6 +2,10 @@
 TESTS += tests/cli.sh
 EXTRA_DIST += tests/cli.sh tests/tap.h tests/cli-colors.scn
 
+# The exact mode against itself with another --seed (scenes/conference.scn).
+TESTS += tests/seeds.sh
+EXTRA_DIST += tests/seeds.sh
+
 # The exact integrator against 16384 stochastic samples on random triangle soups.
 check_PROGRAMS += tests/soup
 TESTS += tests/soup
