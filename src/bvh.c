@@ -52,8 +52,8 @@ typedef struct ray_org {
 /* A direction in scaled float space, scaled again by a power of two so that
  * its largest component is in [0.5, 1); internal t = user t * conv. */
 typedef struct ray_dir {
-	f4 inv[3];
-	int near[3], far[3]; /* rows of bvh_node.b holding each axis' near and far planes */
+	f4 inv[3], inv_far[3]; /* inv_far: widened by BOX_SLACK, for the far planes */
+	int near[3], far[3];   /* rows of bvh_node.b holding each axis' near and far planes */
 	int kx, ky, kz;      /* axes of the watertight test */
 	f4 sx, sy, sz;       /* its shear constants */
 	float tmin, tmax;    /* the user's interval, internal units */
@@ -156,9 +156,11 @@ static void prep_boxes(ray_dir *rd, const float d[3])
 {
 	for (int k = 0; k < 3; k++) {
 		float inv = inv_component(d[k]);
+		int back = signbit(inv) != 0;
 		rd->inv[k] = f4_set1(inv);
-		rd->near[k] = signbit(inv) ? 3 + k : k;
-		rd->far[k] = signbit(inv) ? k : 3 + k;
+		rd->inv_far[k] = f4_set1(inv * BOX_SLACK);
+		rd->near[k] = k + 3 * back;
+		rd->far[k] = k + 3 - 3 * back;
 	}
 }
 
@@ -203,12 +205,11 @@ static inline int node_hit(const bvh_node *nd, const ray_org *ro, const ray_dir 
 	f4 nx = f4_mul(f4_sub(f4_load(nd->b[rd->near[0]]), ro->o[0]), rd->inv[0]);
 	f4 ny = f4_mul(f4_sub(f4_load(nd->b[rd->near[1]]), ro->o[1]), rd->inv[1]);
 	f4 nz = f4_mul(f4_sub(f4_load(nd->b[rd->near[2]]), ro->o[2]), rd->inv[2]);
-	f4 fx = f4_mul(f4_sub(f4_load(nd->b[rd->far[0]]), ro->o[0]), rd->inv[0]);
-	f4 fy = f4_mul(f4_sub(f4_load(nd->b[rd->far[1]]), ro->o[1]), rd->inv[1]);
-	f4 fz = f4_mul(f4_sub(f4_load(nd->b[rd->far[2]]), ro->o[2]), rd->inv[2]);
+	f4 fx = f4_mul(f4_sub(f4_load(nd->b[rd->far[0]]), ro->o[0]), rd->inv_far[0]);
+	f4 fy = f4_mul(f4_sub(f4_load(nd->b[rd->far[1]]), ro->o[1]), rd->inv_far[1]);
+	f4 fz = f4_mul(f4_sub(f4_load(nd->b[rd->far[2]]), ro->o[2]), rd->inv_far[2]);
 	f4 tn = f4_max(f4_max(nx, ny), f4_max(nz, tmin));
-	f4 tf = f4_mul(f4_min(f4_min(fx, fy), fz), f4_set1(BOX_SLACK));
-	tf = f4_min(tf, tmax);
+	f4 tf = f4_min(f4_min(fx, fy), f4_min(fz, tmax));
 	*tnear = tn;
 	return f4_le(tn, tf);
 }
@@ -817,13 +818,14 @@ static bool closest_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, clo
 	bvh_ref cur = b->root;
 	f4 tmin = f4_set1(rd->tmin - ro->box_band);
 	float tbox = rd->tmax + ro->box_band;
+	f4 tfar = f4_set1(tbox); /* the box tests' far end: tbox, or the closest hit */
 	c->t = INFINITY;
 	c->id = UINT32_MAX;
 	for (;;) {
 		if (cur >= 0) {
 			const bvh_node *nd = &b->nodes[cur];
 			f4 tn;
-			int m = node_hit(nd, ro, rd, tmin, f4_set1(c->t < tbox ? c->t : tbox), &tn);
+			int m = node_hit(nd, ro, rd, tmin, tfar, &tn);
 			if (m & (m - 1)) {
 				cur = children_order(nd, m, tn, stack, stack_t, &sp);
 				continue;
@@ -834,6 +836,7 @@ static bool closest_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, clo
 			}
 		} else {
 			leaf_closest(b, cur, ro, rd, c);
+			tfar = f4_set1(c->t < tbox ? c->t : tbox);
 		}
 		while (sp > 0 && stack_t[sp - 1] > c->t)
 			sp--;

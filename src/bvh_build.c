@@ -1,11 +1,13 @@
 /* bvh_build.c: the builder of the hierarchy: binned SAH splits gathered into
  * four-wide nodes, large subtrees built in threads, then flattened in
  * depth-first order (so the result does not depend on the thread count). */
+#define _DEFAULT_SOURCE /* madvise */
 #include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #include "bvh_impl.h"
 
@@ -17,6 +19,10 @@
 #define PARALLEL_MIN 65536
 /* Nodes per arena chunk. */
 #define CHUNK_NODES 4096
+/* The size of a huge page, and the smallest array worth asking them for
+ * (fewer TLB misses in traversal of large hierarchies). */
+#define HUGE_PAGE ((size_t)2 << 20)
+#define HUGE_MIN ((size_t)1 << 20)
 /* SAH costs of a node visit and of one four-triangle block test. */
 #define COST_NODE 1.0
 #define COST_BLOCK 1.0
@@ -384,7 +390,9 @@ static void split_median(bref *refs, const item *it, item *l, item *r)
 	item_bound(refs, r);
 }
 
-/* Splits it into l and r, or marks it final when a leaf is cheaper. */
+/* Splits it into l and r, or marks it final when a leaf is cheaper. The
+ * split costs no node visit: l and r take free slots of the node being
+ * gathered, whose test covers all four slots at once. */
 static bool item_split(bref *refs, item *it, int depth, item *l, item *r)
 {
 	size_t n = it->end - it->begin;
@@ -395,8 +403,7 @@ static bool item_split(bref *refs, item *it, int depth, item *l, item *r)
 	split sp = { -1, -1, 0, INFINITY };
 	if (depth < SAH_DEPTH)
 		sp = split_find(refs, it);
-	double split_cost = COST_NODE + COST_BLOCK * sp.cost;
-	if (n <= BVH_LEAF_MAX && COST_BLOCK * blocks_of(n) <= split_cost) {
+	if (n <= BVH_LEAF_MAX && blocks_of(n) <= sp.cost) {
 		it->final = 1;
 		return false;
 	}
@@ -614,6 +621,7 @@ static bvh_ref leaf_emit(bvh *b, const bref *refs, size_t begin, size_t end)
 	uint32_t nbl = 0;
 	for (size_t i = begin; i < end; i += BVH_WIDTH, nbl++) {
 		bvh_tri4 *bl = &b->blocks[b->nblocks++];
+		memset(bl->pad, 0, sizeof bl->pad);
 		for (int j = 0; j < BVH_WIDTH; j++) {
 			size_t r = i + (size_t)j < end ? i + (size_t)j : i;
 			block_lane(b->s, b->scale, bref_tri(&refs[r]), bl, j);
@@ -662,15 +670,24 @@ static void chunks_free(chunk *c)
 	}
 }
 
-/* Allocates n objects of size sz aligned to 64 bytes (at least one). */
+/* Allocates n objects of size sz aligned to 64 bytes (at least one); large
+ * arrays in whole huge pages, advised to be backed by them. */
 static void *alloc_aligned(size_t n, size_t sz)
 {
 	if (n == 0)
 		n = 1;
-	if (n > SIZE_MAX / sz - 64)
+	if (n > (SIZE_MAX - HUGE_PAGE) / sz)
 		return NULL;
 	size_t bytes = (n * sz + 63) / 64 * 64;
-	return aligned_alloc(64, bytes);
+	if (bytes < HUGE_MIN)
+		return aligned_alloc(64, bytes);
+	bytes = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
+	void *p = aligned_alloc(HUGE_PAGE, bytes);
+#ifdef MADV_HUGEPAGE
+	if (p)
+		madvise(p, bytes, MADV_HUGEPAGE); /* a hint: failure changes nothing */
+#endif
+	return p;
 }
 
 /* Turns the temporary tree into b's flat arrays; false when out of memory. */

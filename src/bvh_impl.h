@@ -61,11 +61,13 @@ typedef struct bvh_node {
 /* Four triangles of one leaf in lanes: v[vertex][axis][lane] in float, the
  * scene triangle of each lane in id (with BVH_ID_NO_SHADOW), and the largest
  * coordinate magnitude of each (which scales the float test's error); unused
- * lanes repeat lane 0, so they report the same hits. */
+ * lanes repeat lane 0, so they report the same hits. Padded to three whole
+ * cache lines, so that a block test touches three lines, not four. */
 typedef struct bvh_tri4 {
-	_Alignas(16) float v[3][3][BVH_WIDTH];
+	_Alignas(64) float v[3][3][BVH_WIDTH];
 	uint32_t id[BVH_WIDTH];
 	float mag[BVH_WIDTH];
+	uint32_t pad[BVH_WIDTH];
 } bvh_tri4;
 
 /* The hierarchy. Its float geometry is the scene's times scale (see BVH_SCALE_EXP). */
