@@ -198,20 +198,41 @@ static bool prep_ray(const bvh *b, const bvh_ray *r, ray_org *ro, ray_dir *rd, p
 	return true;
 }
 
-/* Tests the four child boxes of nd against the ray over [tmin, tmax]; returns
- * the mask of slots hit and their entry distances. */
-static inline int node_hit(const bvh_node *nd, const ray_org *ro, const ray_dir *rd, f4 tmin, f4 tmax, f4 *tnear)
+/* Tests four boxes against the ray over [tmin, tmax], their planes in rows
+ * b + row * stride (rows as in bvh_node.b); returns the mask of boxes hit and
+ * their entry distances. */
+static inline int boxes_hit(const float *b, int stride, const ray_org *ro, const ray_dir *rd, f4 tmin, f4 tmax,
+			    f4 *tnear)
 {
-	f4 nx = f4_mul(f4_sub(f4_load(nd->b[rd->near[0]]), ro->o[0]), rd->inv[0]);
-	f4 ny = f4_mul(f4_sub(f4_load(nd->b[rd->near[1]]), ro->o[1]), rd->inv[1]);
-	f4 nz = f4_mul(f4_sub(f4_load(nd->b[rd->near[2]]), ro->o[2]), rd->inv[2]);
-	f4 fx = f4_mul(f4_sub(f4_load(nd->b[rd->far[0]]), ro->o[0]), rd->inv_far[0]);
-	f4 fy = f4_mul(f4_sub(f4_load(nd->b[rd->far[1]]), ro->o[1]), rd->inv_far[1]);
-	f4 fz = f4_mul(f4_sub(f4_load(nd->b[rd->far[2]]), ro->o[2]), rd->inv_far[2]);
+	f4 nx = f4_mul(f4_sub(f4_load(b + rd->near[0] * stride), ro->o[0]), rd->inv[0]);
+	f4 ny = f4_mul(f4_sub(f4_load(b + rd->near[1] * stride), ro->o[1]), rd->inv[1]);
+	f4 nz = f4_mul(f4_sub(f4_load(b + rd->near[2] * stride), ro->o[2]), rd->inv[2]);
+	f4 fx = f4_mul(f4_sub(f4_load(b + rd->far[0] * stride), ro->o[0]), rd->inv_far[0]);
+	f4 fy = f4_mul(f4_sub(f4_load(b + rd->far[1] * stride), ro->o[1]), rd->inv_far[1]);
+	f4 fz = f4_mul(f4_sub(f4_load(b + rd->far[2] * stride), ro->o[2]), rd->inv_far[2]);
 	f4 tn = f4_max(f4_max(nx, ny), f4_max(nz, tmin));
 	f4 tf = f4_min(f4_min(fx, fy), f4_min(fz, tmax));
 	*tnear = tn;
 	return f4_le(tn, tf);
+}
+
+/* Tests the four child boxes of nd against the ray over [tmin, tmax]; returns
+ * the mask of slots hit and their entry distances. */
+static inline int node_hit(const bvh_node *nd, const ray_org *ro, const ray_dir *rd, f4 tmin, f4 tmax, f4 *tnear)
+{
+	return boxes_hit(nd->b[0], BVH_WIDTH, ro, rd, tmin, tmax, tnear);
+}
+
+/* Tests the eight child boxes of wide node nd against the ray over [tmin,
+ * tmax]; returns the mask of slots hit and their entry distances in tl. */
+static inline int wide_hit(const bvh_wide *nd, const ray_org *ro, const ray_dir *rd, f4 tmin, f4 tmax, float tl[8])
+{
+	f4 t0, t1;
+	int m = boxes_hit(nd->b[0], BVH_WIDE, ro, rd, tmin, tmax, &t0);
+	m |= boxes_hit(nd->b[0] + 4, BVH_WIDE, ro, rd, tmin, tmax, &t1) << 4;
+	f4_store(tl, t0);
+	f4_store(tl + 4, t1);
+	return m;
 }
 
 /* The sheared coordinates of vertex k of block bl relative to the ray origin. */
@@ -767,7 +788,7 @@ static void leaf_closest(const bvh *b, bvh_ref ref, const ray_org *ro, const ray
 	}
 }
 
-/* Sorts the n (<= 4) children in ref/t by increasing t. */
+/* Sorts the n (<= 8) children in ref/t by increasing t. */
 static void children_sort(bvh_ref *ref, float *t, int n)
 {
 	for (int i = 1; i < n; i++)
@@ -779,14 +800,13 @@ static void children_sort(bvh_ref *ref, float *t, int n)
 		}
 }
 
-/* Pushes the children of mask m of nd, farthest first, and returns the nearest. */
-static bvh_ref children_order(const bvh_node *nd, int m, f4 tn, bvh_ref *stack, float *stack_t, int *sp)
+/* Pushes the children of mask m (two or more) of wide node nd, farthest
+ * first, with their entry distances tl; returns the nearest. */
+static bvh_ref children_order(const bvh_wide *nd, int m, const float *tl, bvh_ref *stack, float *stack_t, int *sp)
 {
-	_Alignas(16) float tl[4];
-	bvh_ref ref[4];
-	float t[4];
+	bvh_ref ref[BVH_WIDE];
+	float t[BVH_WIDE];
 	int n = 0;
-	f4_store(tl, tn);
 	int rest = m & (m - 1);
 	if (!(rest & (rest - 1))) { /* two children: the common case, without a sort */
 		int j0 = mask_first(m), j1 = mask_first(rest);
@@ -812,10 +832,10 @@ static bvh_ref children_order(const bvh_node *nd, int m, f4 tn, bvh_ref *stack, 
 /* Closest-hit traversal of a prepared ray; false when nothing is hit. */
 static bool closest_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, closest *c)
 {
-	bvh_ref stack[BVH_STACK];
-	float stack_t[BVH_STACK];
+	bvh_ref stack[BVH_WIDE_STACK];
+	float stack_t[BVH_WIDE_STACK];
 	int sp = 0;
-	bvh_ref cur = b->root;
+	bvh_ref cur = b->wide_root;
 	f4 tmin = f4_set1(rd->tmin - ro->box_band);
 	float tbox = rd->tmax + ro->box_band;
 	f4 tfar = f4_set1(tbox); /* the box tests' far end: tbox, or the closest hit */
@@ -823,9 +843,9 @@ static bool closest_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, clo
 	c->id = UINT32_MAX;
 	for (;;) {
 		if (cur >= 0) {
-			const bvh_node *nd = &b->nodes[cur];
-			f4 tn;
-			int m = node_hit(nd, ro, rd, tmin, tfar, &tn);
+			const bvh_wide *nd = &b->wide[cur];
+			_Alignas(16) float tn[BVH_WIDE];
+			int m = wide_hit(nd, ro, rd, tmin, tfar, tn);
 			if (m & (m - 1)) {
 				cur = children_order(nd, m, tn, stack, stack_t, &sp);
 				continue;

@@ -660,6 +660,100 @@ static bvh_ref tree_flatten(bvh *b, const bref *refs, const tnode *tn)
 	return (bvh_ref)idx;
 }
 
+/* A slot of a wide node being gathered: a child reference and its bounds. */
+typedef struct wide_slot {
+	bvh_ref ref;
+	box bounds;
+} wide_slot;
+
+/* Appends the children of four-wide node r to slots[n ..); returns the new count. */
+static int wide_slots_add(const bvh *b, bvh_ref r, wide_slot *slots, int n)
+{
+	const bvh_node *nd = &b->nodes[r];
+	for (int i = 0; i < BVH_WIDTH; i++) {
+		if (nd->child[i] == BVH_REF_EMPTY)
+			continue;
+		wide_slot *w = &slots[n++];
+		w->ref = nd->child[i];
+		w->bounds = box_empty();
+		for (int k = 0; k < 3; k++)
+			w->bounds.lo[k] = nd->b[k][i], w->bounds.hi[k] = nd->b[3 + k][i];
+	}
+	return n;
+}
+
+/* Number of children of four-wide node r. */
+static int node_children(const bvh *b, bvh_ref r)
+{
+	int n = 0;
+	for (int i = 0; i < BVH_WIDTH; i++)
+		n += b->nodes[r].child[i] != BVH_REF_EMPTY;
+	return n;
+}
+
+/* The slots of the wide node of four-wide node r into slots (room for
+ * BVH_WIDE + BVH_WIDTH): its children, then, largest box first, inner
+ * children replaced by theirs while they fit. Returns their number. */
+static int wide_gather(const bvh *b, bvh_ref r, wide_slot *slots)
+{
+	int n = wide_slots_add(b, r, slots, 0);
+	for (;;) {
+		int best = -1;
+		double best_area = -1;
+		for (int i = 0; i < n; i++) {
+			if (slots[i].ref < 0 || n - 1 + node_children(b, slots[i].ref) > BVH_WIDE)
+				continue;
+			double a = box_half_area(&slots[i].bounds);
+			if (a > best_area)
+				best = i, best_area = a;
+		}
+		if (best < 0)
+			return n;
+		bvh_ref open = slots[best].ref;
+		slots[best] = slots[--n];
+		n = wide_slots_add(b, open, slots, n);
+	}
+}
+
+/* Number of wide nodes of the subtree of four-wide reference r. */
+static size_t wide_count(const bvh *b, bvh_ref r)
+{
+	if (r < 0)
+		return 0;
+	wide_slot slots[BVH_WIDE + BVH_WIDTH];
+	int n = wide_gather(b, r, slots);
+	size_t count = 1;
+	for (int i = 0; i < n; i++)
+		count += wide_count(b, slots[i].ref);
+	return count;
+}
+
+/* Writes the wide subtree of four-wide reference r in depth-first order;
+ * returns its wide reference (leaves are shared with the four-wide tree). */
+static bvh_ref wide_flatten(bvh *b, bvh_ref r)
+{
+	if (r < 0)
+		return r;
+	wide_slot slots[BVH_WIDE + BVH_WIDTH];
+	int n = wide_gather(b, r, slots);
+	size_t idx = b->nwide++;
+	bvh_wide *w = &b->wide[idx];
+	memset(w, 0, sizeof *w);
+	for (int i = 0; i < BVH_WIDE; i++) {
+		for (int k = 0; k < 3; k++)
+			w->b[k][i] = INFINITY, w->b[3 + k][i] = -INFINITY;
+		w->child[i] = BVH_REF_EMPTY;
+	}
+	for (int i = 0; i < n; i++) {
+		bvh_ref c = wide_flatten(b, slots[i].ref);
+		w = &b->wide[idx];
+		for (int k = 0; k < 3; k++)
+			w->b[k][i] = slots[i].bounds.lo[k], w->b[3 + k][i] = slots[i].bounds.hi[k];
+		w->child[i] = c;
+	}
+	return (bvh_ref)idx;
+}
+
 /* Frees every arena chunk. */
 static void chunks_free(chunk *c)
 {
@@ -700,6 +794,10 @@ static bool bvh_flatten(bvh *b, const bref *refs, const tnode *root)
 	if (!b->nodes || !b->blocks)
 		return false;
 	b->root = tree_flatten(b, refs, root);
+	b->wide = alloc_aligned(wide_count(b, b->root), sizeof *b->wide);
+	if (!b->wide)
+		return false;
+	b->wide_root = wide_flatten(b, b->root);
 	return true;
 }
 
@@ -769,7 +867,7 @@ bvh *bvh_build(const scene *s, int nthreads)
 	b->s = s;
 	b->scale = scale_for(s);
 	b->plain = b->scale > BVH_SCALE_LIMIT * 1e-60 && b->scale < BVH_SCALE_LIMIT * 1e60;
-	b->root = BVH_REF_EMPTY;
+	b->root = b->wide_root = BVH_REF_EMPTY;
 	b->ntris = refs_fill(s, b->scale, refs);
 	bvh_set_root_bounds(b, refs, b->ntris);
 	nthreads = nthreads < 1 ? 1 : nthreads > 256 ? 256 : nthreads;
@@ -788,6 +886,7 @@ void bvh_free(bvh *b)
 	if (!b)
 		return;
 	free(b->nodes);
+	free(b->wide);
 	free(b->blocks);
 	free(b);
 }

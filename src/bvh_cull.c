@@ -111,5 +111,5 @@ size_t bvh_node_count(const bvh *b) { return b->nnodes; }
 /* Bytes of memory the hierarchy holds, for --stats. */
 size_t bvh_memory(const bvh *b)
 {
-	return sizeof *b + b->nnodes * sizeof *b->nodes + b->nblocks * sizeof *b->blocks;
+	return sizeof *b + b->nnodes * sizeof *b->nodes + b->nwide * sizeof *b->wide + b->nblocks * sizeof *b->blocks;
 }

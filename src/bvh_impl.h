@@ -15,12 +15,16 @@
 
 /* Triangles per leaf block, children per node. */
 #define BVH_WIDTH 4
+/* Children per wide node (the single-ray traversals' copy of the tree). */
+#define BVH_WIDE 8
 /* Largest leaf, in triangles (two blocks). */
 #define BVH_LEAF_MAX 8
 /* Deepest node level the builder may create; traversal stacks are sized from it. */
 #define BVH_MAX_DEPTH 64
 /* Entries of a traversal stack: three pushes per level and the root. */
 #define BVH_STACK (3 * BVH_MAX_DEPTH + 4)
+/* Entries of a wide traversal stack: seven pushes per level and the root. */
+#define BVH_WIDE_STACK (7 * BVH_MAX_DEPTH + 8)
 /* Most triangles a hierarchy holds (so that block numbers fit a leaf reference). */
 #define BVH_MAX_TRIS ((1u << 30) - 2)
 /* The hierarchy's float geometry is the scene's scaled by a power of two so
@@ -58,6 +62,17 @@ typedef struct bvh_node {
 	uint32_t pad[4];
 } bvh_node;
 
+/* A wide node: the four-wide tree with inner children opened into their
+ * parents' slots, up to eight, for fewer levels per ray. Bounds as in
+ * bvh_node: b[axis][slot] (lo) and b[3 + axis][slot] (hi), an empty slot
+ * inverted. Children are wide node indices or the leaves of the four-wide
+ * tree. Four cache lines. */
+typedef struct bvh_wide {
+	_Alignas(64) float b[6][BVH_WIDE];
+	bvh_ref child[BVH_WIDE];
+	uint32_t pad[BVH_WIDE];
+} bvh_wide;
+
 /* Four triangles of one leaf in lanes: v[vertex][axis][lane] in float, the
  * scene triangle of each lane in id (with BVH_ID_NO_SHADOW), and the largest
  * coordinate magnitude of each (which scales the float test's error); unused
@@ -77,6 +92,9 @@ struct bvh {
 	bool plain; /* double-precision tests may use the scene's own coordinates */
 	bvh_node *nodes;
 	size_t nnodes;
+	bvh_wide *wide; /* the same tree in wide nodes, for single rays */
+	size_t nwide;
+	bvh_ref wide_root;
 	bvh_tri4 *blocks;
 	size_t nblocks;
 	bvh_ref root;
