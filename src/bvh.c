@@ -216,13 +216,6 @@ static inline int boxes_hit(const float *b, int stride, const ray_org *ro, const
 	return f4_le(tn, tf);
 }
 
-/* Tests the four child boxes of nd against the ray over [tmin, tmax]; returns
- * the mask of slots hit and their entry distances. */
-static inline int node_hit(const bvh_node *nd, const ray_org *ro, const ray_dir *rd, f4 tmin, f4 tmax, f4 *tnear)
-{
-	return boxes_hit(nd->b[0], BVH_WIDTH, ro, rd, tmin, tmax, tnear);
-}
-
 /* Tests the eight child boxes of wide node nd against the ray over [tmin,
  * tmax]; returns the mask of slots hit and their entry distances in tl. */
 static inline int wide_hit(const bvh_wide *nd, const ray_org *ro, const ray_dir *rd, f4 tmin, f4 tmax, float tl[8])
@@ -405,15 +398,15 @@ static bool leaf_occluded(const bvh *b, bvh_ref ref, const ray_org *ro, const ra
 /* Any-hit traversal of a prepared ray. */
 static bool occluded_prep(const bvh *b, const ray_org *ro, const ray_dir *rd)
 {
-	bvh_ref stack[BVH_STACK];
+	bvh_ref stack[BVH_WIDE_STACK];
 	int sp = 0;
-	bvh_ref cur = b->root;
+	bvh_ref cur = b->wide_root;
 	f4 tmin = f4_set1(rd->tmin - ro->box_band), tmax = f4_set1(rd->tmax + ro->box_band);
 	for (;;) {
 		if (cur >= 0) {
-			const bvh_node *nd = &b->nodes[cur];
-			f4 tn;
-			int m = node_hit(nd, ro, rd, tmin, tmax, &tn);
+			const bvh_wide *nd = &b->wide[cur];
+			_Alignas(16) float tn[BVH_WIDE];
+			int m = wide_hit(nd, ro, rd, tmin, tmax, tn);
 			if (m) {
 				cur = nd->child[mask_first(m)];
 				for (m &= m - 1; m; m &= m - 1)
