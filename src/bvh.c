@@ -279,6 +279,24 @@ static inline f4 t_error(f4 ax, f4 ay, f4 az, f4 bx, f4 by, f4 bz, f4 cx, f4 cy,
 	return f4_mul(f4_set1(2 * 3), sum);
 }
 
+/* The lanes whose edge functions u, v, w do not have opposite signs (a zero
+ * may go either way). */
+static inline int edges_inside(f4 u, f4 v, f4 w)
+{
+	f4 zero = f4_set1(0.0f);
+	return 15 & ~(f4_lt(f4_min(f4_min(u, v), w), zero) & f4_lt(zero, f4_max(f4_max(u, v), w)));
+}
+
+/* The lanes, among those edges_inside keeps, where an edge function is zero:
+ * the smallest or the largest of the three is then zero. A non-zero float
+ * edge function has the sign of the exact one, so only these lanes can
+ * change when recomputed exactly. */
+static inline int edges_zero(f4 u, f4 v, f4 w)
+{
+	f4 zero = f4_set1(0.0f);
+	return f4_eq(f4_min(f4_min(u, v), w), zero) | f4_eq(f4_max(f4_max(u, v), w), zero);
+}
+
 /* Watertight test of the four triangles of bl: returns the mask of lanes hit
  * with lo < t < hi (per lane), and their t (internal units) in *t. Lanes
  * whose float t may be off by more than band (the ray grazes the triangle)
@@ -286,19 +304,18 @@ static inline f4 t_error(f4 ax, f4 ay, f4 az, f4 bx, f4 by, f4 bz, f4 cx, f4 cy,
 static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir *rd, f4 lo, f4 hi, f4 band,
 			    f4 *t, int *graze)
 {
-	f4 ax, ay, az, bx, by, bz, cx, cy, cz, zero = f4_set1(0.0f);
+	f4 ax, ay, az, bx, by, bz, cx, cy, cz;
 	shear_vertex(bl, 0, ro, rd, &ax, &ay, &az);
 	shear_vertex(bl, 1, ro, rd, &bx, &by, &bz);
 	shear_vertex(bl, 2, ro, rd, &cx, &cy, &cz);
 	f4 u = f4_sub(f4_mul(cx, by), f4_mul(cy, bx));
 	f4 v = f4_sub(f4_mul(ax, cy), f4_mul(ay, cx));
 	f4 w = f4_sub(f4_mul(bx, ay), f4_mul(by, ax));
-	int on_edge = f4_eq(u, zero) | f4_eq(v, zero) | f4_eq(w, zero);
-	if (on_edge)
+	int mask = edges_inside(u, v, w), on_edge = mask & edges_zero(u, v, w);
+	if (on_edge) {
 		edges_exact(on_edge, ax, ay, bx, by, cx, cy, &u, &v, &w);
-	int neg = f4_lt(u, zero) | f4_lt(v, zero) | f4_lt(w, zero);
-	int pos = f4_lt(zero, u) | f4_lt(zero, v) | f4_lt(zero, w);
-	int mask = 15 & ~(neg & pos);
+		mask = edges_inside(u, v, w);
+	}
 	*graze = 0;
 	if (!mask)
 		return 0;
