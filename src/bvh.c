@@ -880,10 +880,11 @@ static bool closest_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, clo
 static inline double clampd(double x, double lo, double hi) { return x > lo ? (x < hi ? x : hi) : lo; }
 
 /* The hit of ray r on scene triangle tri, in double: the ray parameter of
- * the triangle's plane (fallback when that is not finite), and the point's
- * barycentrics (of v[1], v[2]) clamped into the triangle. The vertices are
- * read once (they are the traversal's last cache misses). */
-static void hit_finish(const bvh *b, uint32_t tri, const bvh_ray *r, double fallback, bvh_hit *hit)
+ * the triangle's plane (when that is not finite, the float traversal's
+ * tfloat / conv), and the point's barycentrics (of v[1], v[2]) clamped into
+ * the triangle. The vertices are read once (they are the traversal's last
+ * cache misses). */
+static void hit_finish(const bvh *b, uint32_t tri, const bvh_ray *r, float tfloat, double conv, bvh_hit *hit)
 {
 	v3 p0 = tri_vertex(b, tri, 0);
 	v3 e1 = v3_sub(tri_vertex(b, tri, 1), p0), e2 = v3_sub(tri_vertex(b, tri, 2), p0);
@@ -899,7 +900,7 @@ static void hit_finish(const bvh *b, uint32_t tri, const bvh_ray *r, double fall
 		uu = (num * v3_dot(d, ne2) - den * v3_dot(q, ne2)) / dd;
 		vv = (num * v3_dot(d, n1) - den * v3_dot(q, n1)) / dd;
 	} else {
-		t = isfinite(t) ? t : fallback;
+		t = isfinite(t) ? t : tfloat / conv;
 		v3 w = v3_sub(v3_scale(d, t), q);
 		uu = nn > 0 ? v3_dot(v3_cross(w, e2), n) / nn : 0;
 		vv = nn > 0 ? v3_dot(v3_cross(e1, w), n) / nn : 0;
@@ -920,7 +921,7 @@ bool bvh_closest(const bvh *b, const bvh_ray *r, bvh_hit *hit)
 	closest c;
 	if (b->root == BVH_REF_EMPTY || !prep_ray(b, r, &ro, &rd, &pc) || !closest_prep(b, &ro, &rd, &c))
 		return false;
-	hit_finish(b, c.id & ~BVH_ID_NO_SHADOW, r, c.t / rd.conv, hit);
+	hit_finish(b, c.id & ~BVH_ID_NO_SHADOW, r, c.t, rd.conv, hit);
 	return true;
 }
 
@@ -1081,7 +1082,7 @@ int bvh_closest_shared(const bvh *b, v3 org, double tmin, const v3 *dirs, const 
 			if (lone >> j & 1)
 				found[i + j] = bvh_closest(b, &r, &hits[i + j]);
 			else if (ph.c[j].id != UINT32_MAX)
-				hit_finish(b, ph.c[j].id & ~BVH_ID_NO_SHADOW, &r, ph.c[j].t / pk.conv, &hits[i + j]),
+				hit_finish(b, ph.c[j].id & ~BVH_ID_NO_SHADOW, &r, ph.c[j].t, pk.conv, &hits[i + j]),
 					found[i + j] = 1;
 			count += found[i + j];
 		}
