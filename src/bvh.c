@@ -1,7 +1,8 @@
 /* bvh.c: ray queries of the hierarchy: closest hit, any hit, and any hits of
  * rays sharing an origin in packets. Traversal runs in float on the scaled
- * copy of the geometry, four child boxes or four triangles at a time, with
- * the watertight ray/triangle test of Woop, Benthin and Wald (2013). Hits
+ * copy of the geometry, four triangles at a time with the watertight
+ * ray/triangle test of Woop, Benthin and Wald (2013); single rays go down the
+ * eight-wide nodes (two four-wide box tests each), packets the four-wide. Hits
  * within rounding of either end of the ray's interval are decided again in
  * double on the scene's own triangle, and the t of a closest hit is always
  * computed so (the hit point lies on the triangle's plane). */
