@@ -20,9 +20,11 @@
 #define BOX_SLACK (1.0f + 1.0f / (1 << 20))
 /* Hits within this many times the magnitude of the coordinates involved
  * (origin and triangle) of either end of the ray's interval are decided in
- * double: a bound of the float test's error for hits not within a few
- * degrees of grazing. */
-#define REFINE_REL 0x1p-18f
+ * double, and so are hits whose float t's error bound (t_error) exceeds it.
+ * 2^-14: at 2^-18 the bound of a triangle much larger than its distance to
+ * the origin (a floor seen by the camera) exceeds the band on every hit, and
+ * each would be decided in double. */
+#define REFINE_REL 0x1p-14f
 /* Widening of the ray's interval in box tests, relative to the origin's
  * magnitude: covers the rounding of the origin to float (a triangle's true
  * crossing of the ray lies in its box, so boxes need no more; the triangle
