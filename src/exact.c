@@ -18,7 +18,7 @@
 #define EXACT_FLAT 1e-12
 /* A pass whose shaft holds more occluders than this is split in two (light or points)... */
 #ifndef EXACT_SPLIT_OCC
-#define EXACT_SPLIT_OCC 512
+#define EXACT_SPLIT_OCC 256
 #endif
 /* ... at most this many times over. */
 #define EXACT_SPLIT_DEPTH 10
