@@ -126,6 +126,8 @@ static cmp_pixel cmp_diff_pixel(const cmp_setup *s, size_t i)
 	for (int k = 0; k < s->a.count; k++) {
 		double va = s->a.base[i * (size_t)s->a.stride + (size_t)k];
 		double vb = s->b.base[i * (size_t)s->b.stride + (size_t)k];
+		if (isinf(va) && va == vb)
+			continue; /* the same infinity (a Z channel's background): no difference */
 		if (!isfinite(va) || !isfinite(vb)) {
 			p.nonfinite = true;
 			continue;

@@ -33,7 +33,8 @@ typedef struct cmp_result {
 	int components;       /* components per pixel of that channel: 1 or 3 */
 	long pixels;          /* pixels compared (not masked out) */
 	long masked;          /* pixels left out by the mask */
-	long nonfinite;       /* compared pixels with a NaN or infinity in a or b */
+	long nonfinite;       /* compared pixels with a NaN or infinity in a or b (but the
+			       * same infinity in both, which counts as equal) */
 	double rmse;          /* root of the mean squared difference */
 	double psnr;          /* 20 log10(1 / rmse) in dB: peak 1.0, meant for linear
 				 images in [0, 1]; +inf when the images are equal */

@@ -114,6 +114,13 @@ static void test_errors(void)
 	int rc = cmp_images(a, b, &o, &r, err, sizeof err);
 	tap_ok(rc == 0 && r.nonfinite == 1 && r.over == 4, "a NaN pixel counts as differing (threshold 0.01)");
 	tap_close(r.rmse, sqrt(0.21875 / 23), 1e-12, "the NaN component is left out of the RMSE");
+	a->rgb[3 * 2 + 1] = b->rgb[3 * 2 + 1] = INFINITY;
+	rc = cmp_images(a, b, &o, &r, err, sizeof err);
+	tap_ok(rc == 0 && r.nonfinite == 1 && r.over == 4,
+	       "the same infinity in both images is no difference (a Z channel's background)");
+	b->rgb[3 * 2 + 1] = -INFINITY;
+	rc = cmp_images(a, b, &o, &r, err, sizeof err);
+	tap_ok(rc == 0 && r.nonfinite == 2 && r.over == 5, "opposite infinities differ");
 	img_free(a);
 	img_free(b);
 	img_free(c);
