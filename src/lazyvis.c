@@ -1128,12 +1128,7 @@ int lv_query(lv_tree *t, v3 p, lv_result *res)
 		/* all of L' hidden behind one occluder: no need to walk the tree */
 		if (lv_emit(t, t->light, (uint32_t)t->nlight, 0) != 0)
 			return -1;
-		res->pts = t->out;
-		res->frags = t->frags;
-		res->nfrags = 1;
-		res->nvisible = 0;
-		res->whole = -1;
-		return 0;
+		depth = 0;
 	}
 	size_t nvisible = 0;
 	while (depth > 0) {
