@@ -304,13 +304,13 @@ typedef struct exact_saved {
 	v3 *light, *pts;
 	uint32_t *idx, *sel;
 	int nlight;
-	size_t npts, nsel;
+	size_t npts, nsel, ninner;
 } exact_saved;
 
 /* Copies the pass's light, points and occluder selection. */
 static int exact_save(const shaft *sh, const uint32_t *idx, exact_saved *sv)
 {
-	sv->nlight = sh->nlight, sv->npts = sh->npts, sv->nsel = sh->nsel;
+	sv->nlight = sh->nlight, sv->npts = sh->npts, sv->nsel = sh->nsel, sv->ninner = sh->ninner;
 	sv->light = malloc((size_t)(2 * sh->nlight + 4) * sizeof *sv->light);
 	sv->pts = malloc((sh->npts + 1) * sizeof *sv->pts);
 	sv->idx = malloc((sh->npts + 1) * sizeof *sv->idx);
@@ -357,6 +357,7 @@ static int exact_split_light(exact_worker *w, exact_job *j, uint32_t *idx, uint6
 		int m = poly_clip(sv->light, sv->nlight, nrm, (h ? 0.5 : -0.5) * (lo + hi), half);
 		memcpy(w->sh.pts, sv->pts, sv->npts * sizeof *sv->pts);
 		memcpy(idx, sv->idx, sv->npts * sizeof *idx);
+		w->sh.ninner = sv->ninner;
 		if (m >= 3 && shaft_narrow(&w->sh, half, m, sv->npts, sv->sel, sv->nsel) != 0)
 			return -1;
 		if (m >= 3)
@@ -389,6 +390,7 @@ static int exact_split_points(exact_worker *w, exact_job *j, uint32_t *idx, uint
 			na = n;
 		if (n == 0)
 			continue;
+		w->sh.ninner = sv->ninner;
 		if (shaft_narrow(&w->sh, sv->light, sv->nlight, n, sv->sel, sv->nsel) != 0)
 			return -1;
 		rc = exact_refine(w, j, part, 2 * path + (uint64_t)h, depth + 1);

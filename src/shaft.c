@@ -1079,26 +1079,30 @@ static int shaft_bound(shaft *sh)
 }
 
 /* True when edge a-b of an occluder (centre m) with the triangle across it
- * (third vertex c) bounds nothing for any line from L': seen from every
- * vertex of L', the two lie on opposite sides of the plane through the edge
- * (so from every point of L', whose signs are affine in it). */
-static bool shaft_edge_inner(const shaft *sh, v3 a, v3 b, v3 m, v3 c)
+ * (third vertex c) bounds nothing for the lines through any of the points
+ * at[0..n): seen from each, the two lie on opposite sides of the plane
+ * through the edge (so from every point of their hull, as the signs are
+ * affine in the point). */
+static bool shaft_edge_inner_from(const v3 *at, int n, v3 a, v3 b, v3 m, v3 c)
 {
 	int so = 0, sc = 0;
-	for (int i = 0; i < sh->nlight; i++) {
-		v3 x = sh->light[i], xa = v3_sub(a, x), xb = v3_sub(b, x), xm = v3_sub(m, x), xc = v3_sub(c, x);
-		v3 n = v3_cross(xa, xb);
-		double nl = v3_len(n), fo = v3_dot(n, xm), fc = v3_dot(n, xc);
+	for (int i = 0; i < n; i++) {
+		v3 x = at[i], xa = v3_sub(a, x), xb = v3_sub(b, x), xm = v3_sub(m, x), xc = v3_sub(c, x);
+		v3 nr = v3_cross(xa, xb);
+		double nl = v3_len(nr), fo = v3_dot(nr, xm), fc = v3_dot(nr, xc);
 		int o = fo > 1e-9 * nl * v3_len(xm) ? 1 : fo < -1e-9 * nl * v3_len(xm) ? -1 : 0;
 		int k = fc > 1e-9 * nl * v3_len(xc) ? 1 : fc < -1e-9 * nl * v3_len(xc) ? -1 : 0;
 		if (o == 0 || k == 0 || o == k || (so && o != so) || (sc && k != sc))
 			return false;
 		so = o, sc = k;
 	}
-	return true;
+	return n > 0;
 }
 
-/* True when every edge of occluder o is an inner edge for L'. */
+/* True when every edge of occluder o is an inner edge: one that bounds
+ * nothing seen from all of L', or from all of Q. A line from L' through an
+ * edge to a point of Q lies in the plane through the edge and either end, so
+ * either view decides whether the surface goes on across the edge. */
 static bool shaft_poly_inner(const shaft *sh, const shaft_poly *o)
 {
 	if (o->tri == SCENE_NONE || o->nbmask != (1u << o->n) - 1)
@@ -1107,9 +1111,12 @@ static bool shaft_poly_inner(const shaft *sh, const shaft_poly *o)
 	for (int k = 0; k < o->n; k++)
 		m = v3_add(m, o->v[k]);
 	m = v3_scale(m, 1.0 / o->n);
-	for (int k = 0; k < o->n; k++)
-		if (!shaft_edge_inner(sh, o->v[k], o->v[(k + 1) % o->n], m, o->nb[k]))
+	for (int k = 0; k < o->n; k++) {
+		v3 a = o->v[k], b = o->v[(k + 1) % o->n];
+		if (!shaft_edge_inner_from(sh->hull, sh->nhull, a, b, m, o->nb[k]) &&
+		    !shaft_edge_inner_from(sh->light, sh->nlight, a, b, m, o->nb[k]))
 			return false;
+	}
 	return true;
 }
 
@@ -1177,8 +1184,14 @@ int shaft_narrow(shaft *sh, const v3 *light, int n, size_t npts, const uint32_t 
 		return -1;
 	bvh_plane local[SHAFT_MAX_PLANES];
 	int nlocal = shaft_local_planes(sh, local);
-	for (size_t k = 0; k < nfrom; k++)
-		if (!shaft_poly_outside(&sh->occ[from[k]], local, nlocal))
+	for (size_t k = 0; k < nfrom; k++) {
+		const shaft_poly *o = &sh->occ[from[k]];
+		if (shaft_poly_outside(o, local, nlocal))
+			continue;
+		if (shaft_poly_inner(sh, o))
+			sh->ninner++;
+		else
 			sh->sel[sh->nsel++] = from[k];
+	}
 	return 0;
 }

@@ -58,7 +58,8 @@ typedef struct shaft {
 	size_t nsel, sel_cap;
 	size_t ninner;   /* occluders left out of sel: every edge of theirs is shared
 			  * with a neighbour that continues the surface as seen from
-			  * every point of L', so they bound no hidden lines */
+			  * every point of L' or from every point of Q, so they bound
+			  * no hidden lines */
 	bvh_plane planes[SHAFT_MAX_PLANES]; /* bounding planes of the shaft, world space */
 	int nplanes;
 	v3 *hull;        /* Q: the points' convex hull (or a bounding polygon) */
@@ -109,7 +110,8 @@ int shaft_occluders(shaft *sh, const scene *s, const bvh *b);
  * piece light[0..n) (frame coordinates, z = 0, counter-clockwise, inside the
  * current L') and the points pts[0 .. npts) (the caller reorders them
  * beforehand): sel becomes those of the occluders from[0..nfrom) that may meet
- * the narrower shaft. Returns 0, or -1 when out of memory. */
+ * the narrower shaft and are not inner for it (those add to ninner). Returns
+ * 0, or -1 when out of memory. */
 int shaft_narrow(shaft *sh, const v3 *light, int n, size_t npts, const uint32_t *from, size_t nfrom);
 
 /* Whether the segment from frame point p (on the receiver) to the light point
