@@ -41,6 +41,9 @@ typedef struct lv_proj {
 	int n;          /* -1: not a convex polygon seen from there */
 	double lo_u, lo_v, hi_u, hi_v, tol, area;
 	lv_pt v[SHAFT_POLY_MAX + 1];
+	uint32_t edge_stamp; /* the query that edges and corner were computed for */
+	uint32_t edges;      /* bit k: edge k may bound the union; all bits: unknown */
+	lv_pt corner[SHAFT_POLY_MAX]; /* the occluder's own vertices, projected */
 } lv_proj;
 
 /* A cluster's bounding box as seen from the query point. */
@@ -338,7 +341,7 @@ int lv_reset(lv_tree *t, const v3 *light, int nlight, const v3 *q, int nq, int s
 	if (!lv_reserve((void **)&t->proj, &t->proj_cap, nocc ? nocc : 1, sizeof *t->proj))
 		return -1;
 	for (size_t i = 0; i < nocc; i++)
-		t->proj[i].stamp = 0;
+		t->proj[i].stamp = t->proj[i].edge_stamp = 0;
 	t->stamp = 0;
 	t->blocked = NULL;
 	t->blocked_ctx = NULL;
@@ -849,27 +852,47 @@ static bool lv_edge_may_bound(v3 p, v3 a, v3 b, v3 m, const v3 *nb)
 	return !(so * sn < 0 && fabs(so) > 1e-9 * nl * v3_len(pm) && fabs(sn) > 1e-9 * nl * v3_len(pn));
 }
 
-/* True when occluder i has an edge that may bound the union and enters f;
- * *bad when it cannot be told (part of it is not nearer the light than p). */
-static bool lv_occluder_bounds(const lv_tree *t, uint32_t i, const lv_pt *f, uint32_t n, double tol, bool *bad)
+/* The edges of occluder i that may bound the union seen from the query point
+ * (a bit per edge), with its vertices projected, once per query; all bits
+ * when part of it is not nearer the light than the point. */
+static uint32_t lv_bounding_edges(lv_tree *t, uint32_t i)
 {
+	lv_proj *pr = &t->proj[i];
+	if (pr->edge_stamp == t->stamp)
+		return pr->edges;
+	pr->edge_stamp = t->stamp;
 	const shaft_poly *o = t->occ[i].poly;
 	v3 p = t->p, m = { 0, 0, 0 };
 	double zmax = p.z * (1 - 1e-6);
+	pr->edges = UINT32_MAX;
 	for (int k = 0; k < o->n; k++) {
-		if (!(o->v[k].z < zmax)) {
-			*bad = true;
-			return true;
-		}
+		if (!(o->v[k].z < zmax))
+			return pr->edges;
 		m = v3_add(m, o->v[k]);
+		pr->corner[k] = lv_project(p, o->v[k]);
 	}
 	m = v3_scale(m, 1.0 / o->n);
-	for (int k = 0; k < o->n; k++) {
-		v3 a = o->v[k], b = o->v[(k + 1) % o->n];
-		if (lv_edge_may_bound(p, a, b, m, o->nbmask >> k & 1u ? &o->nb[k] : NULL) &&
-		    lv_segment_enters(lv_project(p, a), lv_project(p, b), f, n, tol))
-			return true;
+	pr->edges = 0;
+	for (int k = 0; k < o->n; k++)
+		if (lv_edge_may_bound(p, o->v[k], o->v[(k + 1) % o->n], m, o->nbmask >> k & 1u ? &o->nb[k] : NULL))
+			pr->edges |= 1u << k;
+	return pr->edges;
+}
+
+/* True when occluder i has an edge that may bound the union and enters f;
+ * *bad when it cannot be told (part of it is not nearer the light than p). */
+static bool lv_occluder_bounds(lv_tree *t, uint32_t i, const lv_pt *f, uint32_t n, double tol, bool *bad)
+{
+	uint32_t edges = lv_bounding_edges(t, i);
+	if (edges == UINT32_MAX) {
+		*bad = true;
+		return true;
 	}
+	const lv_proj *pr = &t->proj[i];
+	int k = t->occ[i].poly->n;
+	for (int a = 0; a < k; a++)
+		if (edges >> a & 1u && lv_segment_enters(pr->corner[a], pr->corner[(a + 1) % k], f, n, tol))
+			return true;
 	return false;
 }
 
@@ -1117,7 +1140,7 @@ int lv_query(lv_tree *t, v3 p, lv_result *res)
 	t->p = p;
 	if (++t->stamp == 0) {
 		for (size_t i = 0; i < t->nocc; i++)
-			t->proj[i].stamp = 0;
+			t->proj[i].stamp = t->proj[i].edge_stamp = 0;
 		for (size_t i = 0; i < t->nlines; i++)
 			t->lines[i].stamp = 0;
 		t->stamp = 1;
