@@ -669,13 +669,21 @@ static const lv_proj *lv_projection(lv_tree *t, uint32_t i)
 	const shaft_poly *o = t->occ[i].poly;
 	v3 p = t->p, c[SHAFT_POLY_MAX + 1];
 	double zmax = p.z * (1 - 1e-6);
-	int n = poly_clip(o->v, o->n, v3_make(0, 0, -1), -zmax, c);
+	bool near = true;
+	for (int k = 0; k < o->n && near; k++)
+		near = zmax - o->v[k].z >= 0;
+	const v3 *cv = o->v;
+	int n = o->n;
+	if (!near) {
+		n = poly_clip(o->v, o->n, v3_make(0, 0, -1), -zmax, c);
+		cv = c;
+	}
 	pr->n = n;
 	pr->lo_u = pr->lo_v = INFINITY;
 	pr->hi_u = pr->hi_v = -INFINITY;
 	for (int k = 0; k < n; k++) {
-		double f = p.z / (p.z - c[k].z);
-		lv_pt q = { p.x + (c[k].x - p.x) * f, p.y + (c[k].y - p.y) * f };
+		double f = p.z / (p.z - cv[k].z);
+		lv_pt q = { p.x + (cv[k].x - p.x) * f, p.y + (cv[k].y - p.y) * f };
 		pr->v[k] = q;
 		pr->lo_u = lv_min(pr->lo_u, q.u), pr->hi_u = lv_max(pr->hi_u, q.u);
 		pr->lo_v = lv_min(pr->lo_v, q.v), pr->hi_v = lv_max(pr->hi_v, q.v);
@@ -688,8 +696,8 @@ static const lv_proj *lv_projection(lv_tree *t, uint32_t i)
 		}
 	double mag = lv_max(lv_max(fabs(pr->lo_u), fabs(pr->hi_u)), lv_max(fabs(pr->lo_v), fabs(pr->hi_v)));
 	pr->tol = 1e-9 * (t->scale + (n > 0 ? mag : 0));
-	if (n >= 3 && !lv_convex(pr->v, n, pr->tol))
-		pr->n = -1;
+	if (n > 3 && !lv_convex(pr->v, n, pr->tol))
+		pr->n = -1; /* (a triangle is convex once wound counter-clockwise) */
 	pr->area = pr->n >= 3 ? lv_area(pr->v, (uint32_t)pr->n) : 0;
 	return pr;
 }
