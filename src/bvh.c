@@ -801,25 +801,49 @@ static void leaf_closest(const bvh *b, bvh_ref ref, const ray_org *ro, const ray
 	}
 }
 
-/* Sorts the n (<= 8) children in ref/t by increasing t. */
-static void children_sort(bvh_ref *ref, float *t, int n)
+/* A sort key of entry distance t and child slot j: ordered as (t, j), so
+ * that children at equal distances keep their slot order. t is never NaN. */
+static inline uint64_t child_key(float t, int j)
 {
-	for (int i = 1; i < n; i++)
-		for (int j = i; j > 0 && t[j] < t[j - 1]; j--) {
-			float tt = t[j];
-			bvh_ref rr = ref[j];
-			t[j] = t[j - 1], ref[j] = ref[j - 1];
-			t[j - 1] = tt, ref[j - 1] = rr;
-		}
+	uint32_t u;
+	t += 0.0f; /* -0 as +0: they compare equal */
+	memcpy(&u, &t, sizeof u);
+	u ^= (uint32_t)((int32_t)u >> 31) >> 1 | 0x80000000u; /* float order as unsigned order */
+	return (uint64_t)u << 32 | (uint32_t)j;
+}
+
+/* Orders keys a and b (a becomes the smaller), without branches. */
+static inline void key_order(uint64_t *a, uint64_t *b)
+{
+	uint64_t x = *a, y = *b;
+	*a = x < y ? x : y;
+	*b = x < y ? y : x;
+}
+
+/* Sorts the keys k[0 .. 3] by a sorting network. */
+static inline void keys_sort4(uint64_t k[4])
+{
+	key_order(&k[0], &k[1]), key_order(&k[2], &k[3]);
+	key_order(&k[0], &k[2]), key_order(&k[1], &k[3]);
+	key_order(&k[1], &k[2]);
+}
+
+/* Sorts the keys k[0 .. 7] by a sorting network (19 comparators). */
+static inline void keys_sort8(uint64_t k[8])
+{
+	key_order(&k[0], &k[2]), key_order(&k[1], &k[3]), key_order(&k[4], &k[6]), key_order(&k[5], &k[7]);
+	key_order(&k[0], &k[4]), key_order(&k[1], &k[5]), key_order(&k[2], &k[6]), key_order(&k[3], &k[7]);
+	key_order(&k[0], &k[1]), key_order(&k[2], &k[3]), key_order(&k[4], &k[5]), key_order(&k[6], &k[7]);
+	key_order(&k[2], &k[4]), key_order(&k[3], &k[5]);
+	key_order(&k[1], &k[4]), key_order(&k[3], &k[6]);
+	key_order(&k[1], &k[2]), key_order(&k[3], &k[4]), key_order(&k[5], &k[6]);
 }
 
 /* Pushes the children of mask m (two or more) of wide node nd, farthest
- * first, with their entry distances tl; returns the nearest. */
+ * first, with their entry distances tl; returns the nearest. Children at
+ * equal distances go in slot order. */
 static bvh_ref children_order(const bvh_wide *nd, int m, const float *tl, bvh_ref *stack, float *stack_t, int *sp)
 {
-	bvh_ref ref[BVH_WIDE];
-	float t[BVH_WIDE];
-	int n = 0;
 	int rest = m & (m - 1);
 	if (!(rest & (rest - 1))) { /* two children: the common case, without a sort */
 		int j0 = mask_first(m), j1 = mask_first(rest);
@@ -829,17 +853,23 @@ static bvh_ref children_order(const bvh_wide *nd, int m, const float *tl, bvh_re
 		stack_t[(*sp)++] = tl[far];
 		return nd->child[near];
 	}
-	for (; m; m &= m - 1) {
+	uint64_t k[BVH_WIDE] = { UINT64_MAX, UINT64_MAX, UINT64_MAX, UINT64_MAX,
+				 UINT64_MAX, UINT64_MAX, UINT64_MAX, UINT64_MAX };
+	int n = 0;
+	for (; m; m &= m - 1, n++) {
 		int j = mask_first(m);
-		ref[n] = nd->child[j];
-		t[n++] = tl[j];
+		k[n] = child_key(tl[j], j);
 	}
-	children_sort(ref, t, n);
+	if (n <= 4)
+		keys_sort4(k);
+	else
+		keys_sort8(k);
 	for (int i = n - 1; i > 0; i--) {
-		stack[*sp] = ref[i];
-		stack_t[(*sp)++] = t[i];
+		int j = (int)(k[i] & 7);
+		stack[*sp] = nd->child[j];
+		stack_t[(*sp)++] = tl[j];
 	}
-	return ref[0];
+	return nd->child[k[0] & 7];
 }
 
 /* Closest-hit traversal of a prepared ray; false when nothing is hit. */
