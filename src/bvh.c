@@ -334,34 +334,79 @@ static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir
 	return mask;
 }
 
-/* Vertex k of scene triangle tri, scaled like the hierarchy when the scene's
- * magnitude needs it (scaling by a power of two changes neither t nor the
- * barycentrics). */
-static v3 tri_vertex(const bvh *b, uint32_t tri, int k)
+/* The scene triangle of lane j of block bl. */
+static inline uint32_t lane_tri(const bvh_tri4 *bl, int j) { return bl->id[j] & ~BVH_ID_NO_SHADOW; }
+
+/* The scene vertex indices of the triangle of lane j of block bl, into vi:
+ * from the block when it holds them, else from the scene's triangle. */
+static inline void lane_verts(const bvh *b, const bvh_tri4 *bl, int j, uint32_t vi[3])
 {
-	v3 p = b->s->pos[b->s->tris[tri].v[k]];
+	if (b->packed) {
+		uint64_t p = bl->verts[j], m = BVH_VERT_MAX - 1;
+		vi[0] = (uint32_t)(p & m);
+		vi[1] = (uint32_t)(p >> BVH_VERT_BITS & m);
+		vi[2] = (uint32_t)(p >> 2 * BVH_VERT_BITS);
+	} else {
+		const scene_tri *st = &b->s->tris[lane_tri(bl, j)];
+		vi[0] = st->v[0], vi[1] = st->v[1], vi[2] = st->v[2];
+	}
+}
+
+/* Starts loading the scene data that the double-precision tests of lane j of
+ * block bl read: its vertices (or its triangle when the block lacks them). */
+static inline void lane_prefetch(const bvh *b, const bvh_tri4 *bl, int j)
+{
+	if (b->packed) {
+		uint32_t vi[3];
+		lane_verts(b, bl, j, vi);
+		for (int k = 0; k < 3; k++)
+			__builtin_prefetch(&b->s->pos[vi[k]]);
+	} else {
+		__builtin_prefetch(&b->s->tris[lane_tri(bl, j)]);
+	}
+}
+
+/* Scene vertex vi, scaled like the hierarchy when the scene's magnitude
+ * needs it (scaling by a power of two changes neither t nor the barycentrics). */
+static inline v3 scene_vertex(const bvh *b, uint32_t vi)
+{
+	v3 p = b->s->pos[vi];
 	return b->plain ? p : v3_scale(p, b->scale);
 }
 
-/* Ray origin or direction, scaled like tri_vertex. */
+/* Ray origin or direction, scaled like scene_vertex. */
 static v3 ray_vector(const bvh *b, v3 a) { return b->plain ? a : v3_scale(a, b->scale); }
+
+/* The largest coordinate magnitude of each lane's triangle in bl. */
+static inline f4 block_mag(const bvh_tri4 *bl)
+{
+	f4 m = f4_abs(f4_load(bl->v[0][0]));
+	for (int k = 0; k < 3; k++)
+		for (int a = k == 0; a < 3; a++)
+			m = f4_max(m, f4_abs(f4_load(bl->v[k][a])));
+	return m;
+}
 
 /* The error bands of float hits on the lanes of bl: REFINE_REL times the
  * magnitude of the origin's and of each triangle's coordinates. */
 static inline f4 block_band(const bvh_tri4 *bl, const ray_org *ro)
 {
-	return f4_mul(f4_max(f4_load(bl->mag), f4_set1(ro->omag)), f4_set1(2 * REFINE_REL));
+	return f4_mul(f4_max(block_mag(bl), f4_set1(ro->omag)), f4_set1(2 * REFINE_REL));
 }
 
-/* plane_t for a ray from the origin of pc, through the cache. */
-static double plane_t_cached(const bvh *b, plane_cache *pc, uint32_t tri, const bvh_ray *r)
+/* The ray parameter (user units) where r meets the plane of the triangle of
+ * lane j of bl, for a ray from the origin of pc, through the cache. */
+static double plane_t_cached(const bvh *b, plane_cache *pc, const bvh_tri4 *bl, int j, const bvh_ray *r)
 {
+	uint32_t tri = lane_tri(bl, j);
 	int k = pc->tri[0] == tri ? 0 : pc->tri[1] == tri ? 1 : -1;
 	if (k < 0) {
+		uint32_t vi[3];
+		lane_verts(b, bl, j, vi);
 		k = pc->next;
 		pc->next ^= 1;
-		v3 p0 = tri_vertex(b, tri, 0);
-		pc->n[k] = v3_cross(v3_sub(tri_vertex(b, tri, 1), p0), v3_sub(tri_vertex(b, tri, 2), p0));
+		v3 p0 = scene_vertex(b, vi[0]);
+		pc->n[k] = v3_cross(v3_sub(scene_vertex(b, vi[1]), p0), v3_sub(scene_vertex(b, vi[2]), p0));
 		pc->num[k] = v3_dot(pc->n[k], v3_sub(p0, ray_vector(b, r->org)));
 		pc->tri[k] = tri;
 	}
@@ -377,7 +422,7 @@ static bool hit_inside(const bvh *b, const ray_org *ro, const ray_dir *rd, const
 {
 	if (!graze && *t > rd->tmin + band && *t < rd->tmax - band)
 		return true;
-	double td = plane_t_cached(b, ro->pc, bl->id[j] & ~BVH_ID_NO_SHADOW, rd->user);
+	double td = plane_t_cached(b, ro->pc, bl, j, rd->user);
 	if (!(td > rd->user->tmin && td < rd->user->tmax))
 		return false;
 	*t = t_internal(td, rd->conv);
@@ -774,10 +819,12 @@ int bvh_occluded_shared(const bvh *b, v3 org, double tmin, const v3 *dirs, const
 	return count;
 }
 
-/* The closest hit so far of a traversal. */
+/* The closest hit so far of a traversal: its float t, block and lane (bl
+ * NULL while there is none). */
 typedef struct closest {
 	float t;
-	uint32_t id;
+	int lane;
+	const bvh_tri4 *bl;
 } closest;
 
 /* Closest-hit test of the blocks of leaf ref, improving *c. */
@@ -793,9 +840,8 @@ static void leaf_closest(const bvh *b, bvh_ref ref, const ray_org *ro, const ray
 			float tj = f4_lane(t, j);
 			bool g = graze >> j & 1;
 			if ((g || tj < c->t) && hit_inside(b, ro, rd, bl, j, g, f4_lane(band, j), &tj) && tj < c->t) {
-				c->t = tj, c->id = bl->id[j];
-				/* hit_finish reads it: start the likely cache miss now */
-				__builtin_prefetch(&b->s->tris[c->id & ~BVH_ID_NO_SHADOW]);
+				c->t = tj, c->bl = bl, c->lane = j;
+				lane_prefetch(b, bl, j); /* hit_finish reads it: start the likely cache misses now */
 			}
 		}
 	}
@@ -882,8 +928,7 @@ static bool closest_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, clo
 	f4 tmin = f4_set1(rd->tmin - ro->box_band);
 	float tbox = rd->tmax + ro->box_band;
 	f4 tfar = f4_set1(tbox); /* the box tests' far end: tbox, or the closest hit */
-	c->t = INFINITY;
-	c->id = UINT32_MAX;
+	*c = (closest){ INFINITY, 0, NULL };
 	for (;;) {
 		if (cur >= 0) {
 			const bvh_wide *nd = &b->wide[cur];
@@ -904,7 +949,7 @@ static bool closest_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, clo
 		while (sp > 0 && stack_t[sp - 1] > c->t)
 			sp--;
 		if (sp == 0)
-			return c->id != UINT32_MAX;
+			return c->bl != NULL;
 		cur = stack[--sp];
 	}
 }
@@ -912,15 +957,18 @@ static bool closest_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, clo
 /* x clamped into [lo, hi] (finite bounds; NaN gives lo). */
 static inline double clampd(double x, double lo, double hi) { return x > lo ? (x < hi ? x : hi) : lo; }
 
-/* The hit of ray r on scene triangle tri, in double: the ray parameter of
- * the triangle's plane (when that is not finite, the float traversal's
- * tfloat / conv), and the point's barycentrics (of v[1], v[2]) clamped into
- * the triangle. The vertices are read once (they are the traversal's last
- * cache misses). */
-static void hit_finish(const bvh *b, uint32_t tri, const bvh_ray *r, float tfloat, double conv, bvh_hit *hit)
+/* The hit of ray r on the scene triangle of closest hit c, in double: the
+ * ray parameter of the triangle's plane (when that is not finite, the float
+ * traversal's c->t / conv), and the point's barycentrics (of v[1], v[2])
+ * clamped into the triangle. The vertices are read once (they are the
+ * traversal's last cache misses). */
+static void hit_finish(const bvh *b, const closest *c, const bvh_ray *r, double conv, bvh_hit *hit)
 {
-	v3 p0 = tri_vertex(b, tri, 0);
-	v3 e1 = v3_sub(tri_vertex(b, tri, 1), p0), e2 = v3_sub(tri_vertex(b, tri, 2), p0);
+	uint32_t vi[3], tri = lane_tri(c->bl, c->lane);
+	float tfloat = c->t;
+	lane_verts(b, c->bl, c->lane, vi);
+	v3 p0 = scene_vertex(b, vi[0]);
+	v3 e1 = v3_sub(scene_vertex(b, vi[1]), p0), e2 = v3_sub(scene_vertex(b, vi[2]), p0);
 	v3 n = v3_cross(e1, e2), o = ray_vector(b, r->org), d = ray_vector(b, r->dir);
 	v3 q = v3_sub(p0, o);
 	double num = v3_dot(n, q), den = v3_dot(n, d), t = num / den, nn = v3_dot(n, n);
@@ -954,7 +1002,7 @@ bool bvh_closest(const bvh *b, const bvh_ray *r, bvh_hit *hit)
 	closest c;
 	if (b->root == BVH_REF_EMPTY || !prep_ray(b, r, &ro, &rd, &pc) || !closest_prep(b, &ro, &rd, &c))
 		return false;
-	hit_finish(b, c.id & ~BVH_ID_NO_SHADOW, r, c.t, rd.conv, hit);
+	hit_finish(b, &c, r, rd.conv, hit);
 	return true;
 }
 
@@ -969,7 +1017,7 @@ typedef struct packet_hits {
 static void packet_hits_init(const packet *pk, packet_hits *ph)
 {
 	for (int i = 0; i < PACKET; i++)
-		ph->c[i] = (closest){ INFINITY, UINT32_MAX };
+		ph->c[i] = (closest){ INFINITY, 0, NULL };
 	for (int g = 0; g < PACKET_GROUPS; g++)
 		f4_store(&ph->limit[4 * g], pk->tmax[g]);
 }
@@ -1114,8 +1162,8 @@ int bvh_closest_shared(const bvh *b, v3 org, double tmin, const v3 *dirs, const 
 			bvh_ray r = { org, dirs[i + j], tmin, tmax[i + j] };
 			if (lone >> j & 1)
 				found[i + j] = bvh_closest(b, &r, &hits[i + j]);
-			else if (ph.c[j].id != UINT32_MAX)
-				hit_finish(b, ph.c[j].id & ~BVH_ID_NO_SHADOW, &r, ph.c[j].t, pk.conv, &hits[i + j]),
+			else if (ph.c[j].bl)
+				hit_finish(b, &ph.c[j], &r, pk.conv, &hits[i + j]),
 					found[i + j] = 1;
 			count += found[i + j];
 		}

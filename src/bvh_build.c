@@ -597,21 +597,20 @@ static int tree_count(const tnode *nd, size_t *nodes, size_t *blocks)
 	return depth + 1;
 }
 
-/* Writes lane j of block bl from scene triangle tri (scaled, rounded to nearest). */
-static void block_lane(const scene *s, double scale, uint32_t tri, bvh_tri4 *bl, int j)
+/* Writes lane j of block bl from scene triangle tri (scaled, rounded to
+ * nearest), with its vertex indices when packed. */
+static void block_lane(const scene *s, double scale, bool packed, uint32_t tri, bvh_tri4 *bl, int j)
 {
 	const scene_tri *st = &s->tris[tri];
-	float mag = 0;
+	bl->verts[j] = 0;
 	for (int k = 0; k < 3; k++) {
 		v3 p = v3_scale(s->pos[st->v[k]], scale);
-		for (int a = 0; a < 3; a++) {
-			float x = float_near(v3_at(p, a));
-			bl->v[k][a][j] = x;
-			mag = fabsf(x) > mag ? fabsf(x) : mag;
-		}
+		for (int a = 0; a < 3; a++)
+			bl->v[k][a][j] = float_near(v3_at(p, a));
+		if (packed)
+			bl->verts[j] |= (uint64_t)st->v[k] << (BVH_VERT_BITS * k);
 	}
 	bl->id[j] = tri | (st->flags & SCENE_TRI_NO_SHADOW ? BVH_ID_NO_SHADOW : 0);
-	bl->mag[j] = mag;
 }
 
 /* Fills the blocks of a leaf range; returns its reference. */
@@ -621,10 +620,9 @@ static bvh_ref leaf_emit(bvh *b, const bref *refs, size_t begin, size_t end)
 	uint32_t nbl = 0;
 	for (size_t i = begin; i < end; i += BVH_WIDTH, nbl++) {
 		bvh_tri4 *bl = &b->blocks[b->nblocks++];
-		memset(bl->pad, 0, sizeof bl->pad);
 		for (int j = 0; j < BVH_WIDTH; j++) {
 			size_t r = i + (size_t)j < end ? i + (size_t)j : i;
-			block_lane(b->s, b->scale, bref_tri(&refs[r]), bl, j);
+			block_lane(b->s, b->scale, b->packed, bref_tri(&refs[r]), bl, j);
 		}
 	}
 	return bvh_ref_leaf(first, nbl);
@@ -867,6 +865,7 @@ bvh *bvh_build(const scene *s, int nthreads)
 	b->s = s;
 	b->scale = scale_for(s);
 	b->plain = b->scale > BVH_SCALE_LIMIT * 1e-60 && b->scale < BVH_SCALE_LIMIT * 1e60;
+	b->packed = s->npos <= BVH_VERT_MAX;
 	b->root = b->wide_root = BVH_REF_EMPTY;
 	b->ntris = refs_fill(s, b->scale, refs);
 	bvh_set_root_bounds(b, refs, b->ntris);

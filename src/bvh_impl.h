@@ -73,23 +73,30 @@ typedef struct bvh_wide {
 	uint32_t pad[BVH_WIDE];
 } bvh_wide;
 
+/* Bits of one scene vertex index in bvh_tri4.verts. */
+#define BVH_VERT_BITS 21
+/* Most scene vertices whose indices bvh_tri4.verts holds. */
+#define BVH_VERT_MAX ((size_t)1 << BVH_VERT_BITS)
+
 /* Four triangles of one leaf in lanes: v[vertex][axis][lane] in float, the
- * scene triangle of each lane in id (with BVH_ID_NO_SHADOW), and the largest
- * coordinate magnitude of each (which scales the float test's error); unused
- * lanes repeat lane 0, so they report the same hits. Padded to three whole
- * cache lines, so that a block test touches three lines, not four. */
+ * scene triangle of each lane in id (with BVH_ID_NO_SHADOW), and, when the
+ * scene has at most BVH_VERT_MAX vertices (bvh.packed), its three vertex
+ * indices packed in verts (BVH_VERT_BITS bits each, v[0] lowest), so that the
+ * double-precision tests read the scene's vertices without its triangle
+ * array; unused lanes repeat lane 0, so they report the same hits. Three
+ * whole cache lines, so that a block test touches three lines, not four. */
 typedef struct bvh_tri4 {
 	_Alignas(64) float v[3][3][BVH_WIDTH];
 	uint32_t id[BVH_WIDTH];
-	float mag[BVH_WIDTH];
-	uint32_t pad[BVH_WIDTH];
+	uint64_t verts[BVH_WIDTH];
 } bvh_tri4;
 
 /* The hierarchy. Its float geometry is the scene's times scale (see BVH_SCALE_EXP). */
 struct bvh {
 	const scene *s;
 	double scale;
-	bool plain; /* double-precision tests may use the scene's own coordinates */
+	bool plain;  /* double-precision tests may use the scene's own coordinates */
+	bool packed; /* blocks hold their triangles' vertex indices (bvh_tri4.verts) */
 	bvh_node *nodes;
 	size_t nnodes;
 	bvh_wide *wide; /* the same tree in wide nodes, for single rays */
