@@ -316,6 +316,48 @@ static void check_soup(uint64_t seed, size_t ntris, int nrays, int nthreads, boo
 	scene_free(&s);
 }
 
+/* A soup of 400 random triangles whose vertices are the last of npos
+ * (the ones before unused): the largest vertex indices the scene allows. */
+static scene soup_at_end(rng *r, size_t npos)
+{
+	scene soup = soup_new(r, 400, 0.3), s = scene_alloc(npos, soup.ntris);
+	size_t off = npos - soup.npos;
+	memcpy(&s.pos[off], soup.pos, soup.npos * sizeof *soup.pos);
+	for (size_t i = 0; i < soup.ntris; i++) {
+		const scene_tri *st = &soup.tris[i];
+		tri_set(&s, i, st->v[0] + (uint32_t)off, st->v[1] + (uint32_t)off, st->v[2] + (uint32_t)off, st->flags);
+	}
+	scene_free(&soup);
+	return s;
+}
+
+/* Closest and any hits as brute force with vertex indices at the end of
+ * npos vertices: packed into the blocks up to BVH_VERT_MAX vertices, read
+ * from the scene's triangles beyond. */
+static void check_vertex_indices(uint64_t seed, size_t npos)
+{
+	rng r = { seed };
+	scene s = soup_at_end(&r, npos);
+	bvh *b = bvh_build(&s, 1);
+	tally ty = { 0 };
+	bool want_packed = npos <= BVH_VERT_MAX;
+	tap_ok(b && b->packed == want_packed, "%zu vertices: blocks %s the vertex indices", npos,
+	       want_packed ? "hold" : "do not hold");
+	if (!b) {
+		scene_free(&s);
+		return;
+	}
+	for (int i = 0; i < 3000; i++) {
+		bvh_ray ray = random_ray(&r, &s, i % 2);
+		compare_ray(&s, b, &ray, &ty);
+	}
+	tap_ok(ty.hits > 500 && ty.bad_closest == 0 && ty.bad_t == 0 && ty.bad_bary == 0 && ty.bad_occluded == 0,
+	       "%zu vertices: closest and any hits as brute force (%d hits, %d wrong, %d off, %d barycentrics, %d "
+	       "occluded)", npos, ty.hits, ty.bad_closest, ty.bad_t, ty.bad_bary, ty.bad_occluded);
+	bvh_free(b);
+	scene_free(&s);
+}
+
 /* Clips convex polygon in[0..n) to dot(pl.n, x) <= pl.d; returns the new count. */
 static int clip_poly(const v3 *in, int n, const bvh_plane *pl, v3 *out)
 {
@@ -706,6 +748,8 @@ int main(void)
 	check_soup(3, 200, 5000, 2, false);
 	check_soup(4, 3000, 5000, 2, true);
 	check_soup(5, 20000, 2000, 2, false);
+	check_vertex_indices(7, BVH_VERT_MAX);
+	check_vertex_indices(8, BVH_VERT_MAX + 1);
 	check_cull(6, 2000, 200);
 	check_watertight_all();
 	check_degenerate();
