@@ -300,12 +300,33 @@ static inline int edges_zero(f4 u, f4 v, f4 w)
 	return f4_eq(f4_min(f4_min(u, v), w), zero) | f4_eq(f4_max(f4_max(u, v), w), zero);
 }
 
+/* The largest coordinate magnitude of each lane's triangle in bl. */
+static inline f4 block_mag(const bvh_tri4 *bl)
+{
+	const float *v = bl->v[0][0];
+	f4 m0 = f4_max(f4_abs(f4_load(v)), f4_abs(f4_load(v + 4))), m1 = f4_abs(f4_load(v + 8));
+	m0 = f4_max(m0, f4_max(f4_abs(f4_load(v + 12)), f4_abs(f4_load(v + 16))));
+	m1 = f4_max(m1, f4_max(f4_abs(f4_load(v + 20)), f4_abs(f4_load(v + 24))));
+	m0 = f4_max(m0, f4_abs(f4_load(v + 28)));
+	m1 = f4_max(m1, f4_abs(f4_load(v + 32)));
+	return f4_max(m0, m1);
+}
+
+/* The error bands of float hits on the lanes of bl: REFINE_REL times the
+ * magnitude of the origin's and of each triangle's coordinates. */
+static inline f4 block_band(const bvh_tri4 *bl, const ray_org *ro)
+{
+	return f4_mul(f4_max(block_mag(bl), f4_set1(ro->omag)), f4_set1(2 * REFINE_REL));
+}
+
 /* Watertight test of the four triangles of bl: returns the mask of lanes hit
- * with lo < t < hi (per lane), and their t (internal units) in *t. Lanes
- * whose float t may be off by more than band (the ray grazes the triangle)
- * are kept whatever their t, and flagged in *graze for a decision in double. */
-static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir *rd, f4 lo, f4 hi, f4 band,
-			    f4 *t, int *graze)
+ * with tmin - band < t < min(tmax + band, cap) (band: the lanes' error bands,
+ * block_band, into *band when a lane may hit), and their t (internal units)
+ * in *t. Lanes whose float t may be off by more than band (the ray grazes
+ * the triangle) are kept whatever their t, and flagged in *graze for a
+ * decision in double. */
+static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir *rd, float cap, f4 *t, f4 *band,
+			    int *graze)
 {
 	f4 ax, ay, az, bx, by, bz, cx, cy, cz;
 	shear_vertex(bl, 0, ro, rd, &ax, &ay, &az);
@@ -322,11 +343,13 @@ static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir
 	*graze = 0;
 	if (!mask)
 		return 0;
+	f4 bd = *band = block_band(bl, ro);
+	f4 lo = f4_sub(f4_set1(rd->tmin), bd), hi = f4_min(f4_add(f4_set1(rd->tmax), bd), f4_set1(cap));
 	f4 det = f4_add(f4_add(u, v), w);
 	f4 tt = f4_add(f4_add(f4_mul(u, az), f4_mul(v, bz)), f4_mul(w, cz));
 	tt = f4_xorsign(tt, det);
 	det = f4_abs(det);
-	int grazing = f4_lt(f4_mul(det, band), t_error(ax, ay, az, bx, by, bz, cx, cy, cz, u, v, w, ro->omag));
+	int grazing = f4_lt(f4_mul(det, bd), t_error(ax, ay, az, bx, by, bz, cx, cy, cz, u, v, w, ro->omag));
 	mask &= (f4_lt(f4_mul(lo, det), tt) & f4_lt(tt, f4_mul(hi, det))) | grazing;
 	if (mask)
 		*t = f4_div(tt, det);
@@ -376,23 +399,6 @@ static inline v3 scene_vertex(const bvh *b, uint32_t vi)
 
 /* Ray origin or direction, scaled like scene_vertex. */
 static v3 ray_vector(const bvh *b, v3 a) { return b->plain ? a : v3_scale(a, b->scale); }
-
-/* The largest coordinate magnitude of each lane's triangle in bl. */
-static inline f4 block_mag(const bvh_tri4 *bl)
-{
-	f4 m = f4_abs(f4_load(bl->v[0][0]));
-	for (int k = 0; k < 3; k++)
-		for (int a = k == 0; a < 3; a++)
-			m = f4_max(m, f4_abs(f4_load(bl->v[k][a])));
-	return m;
-}
-
-/* The error bands of float hits on the lanes of bl: REFINE_REL times the
- * magnitude of the origin's and of each triangle's coordinates. */
-static inline f4 block_band(const bvh_tri4 *bl, const ray_org *ro)
-{
-	return f4_mul(f4_max(block_mag(bl), f4_set1(ro->omag)), f4_set1(2 * REFINE_REL));
-}
 
 /* The ray parameter (user units) where r meets the plane of the triangle of
  * lane j of bl, for a ray from the origin of pc, through the cache. */
@@ -447,9 +453,8 @@ static bool leaf_occluded(const bvh *b, bvh_ref ref, const ray_org *ro, const ra
 {
 	const bvh_tri4 *bl = &b->blocks[bvh_ref_first(ref)];
 	for (uint32_t i = 0, n = bvh_ref_blocks(ref); i < n; i++, bl++) {
-		f4 t, band = block_band(bl, ro);
-		int graze, m = block_hit(bl, ro, rd, f4_sub(f4_set1(rd->tmin), band), f4_add(f4_set1(rd->tmax), band), band,
-					 &t, &graze);
+		f4 t, band;
+		int graze, m = block_hit(bl, ro, rd, INFINITY, &t, &band, &graze);
 		for (m &= casters(bl); m; m &= m - 1) {
 			int j = mask_first(m);
 			float tj = f4_lane(t, j);
@@ -832,9 +837,8 @@ static void leaf_closest(const bvh *b, bvh_ref ref, const ray_org *ro, const ray
 {
 	const bvh_tri4 *bl = &b->blocks[bvh_ref_first(ref)];
 	for (uint32_t i = 0, n = bvh_ref_blocks(ref); i < n; i++, bl++) {
-		f4 t, band = block_band(bl, ro);
-		f4 hi = f4_min(f4_add(f4_set1(rd->tmax), band), f4_set1(c->t));
-		int graze, m = block_hit(bl, ro, rd, f4_sub(f4_set1(rd->tmin), band), hi, band, &t, &graze);
+		f4 t, band;
+		int graze, m = block_hit(bl, ro, rd, c->t, &t, &band, &graze);
 		for (; m; m &= m - 1) {
 			int j = mask_first(m);
 			float tj = f4_lane(t, j);
