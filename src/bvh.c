@@ -274,12 +274,14 @@ static inline f4 t_error(f4 ax, f4 ay, f4 az, f4 bx, f4 by, f4 bz, f4 cx, f4 cy,
 	f4 mz = f4_max(f4_max(f4_abs(az), f4_abs(bz)), f4_abs(cz));
 	f4 me = f4_max(f4_max(f4_abs(u), f4_abs(v)), f4_abs(w));
 	f4 org = f4_set1(2 * eps * omag);
-	f4 dz = f4_add(f4_mul(f4_set1(g3), mz), org);
-	f4 dx = f4_add(f4_mul(f4_set1(g5), f4_add(mx, mz)), org);
-	f4 dy = f4_add(f4_mul(f4_set1(g5), f4_add(my, mz)), org);
-	f4 de = f4_mul(f4_set1(2), f4_add(f4_mul(f4_set1(g2), f4_mul(mx, my)), f4_add(f4_mul(dy, mx), f4_mul(dx, my))));
-	f4 sum = f4_add(f4_add(f4_mul(f4_set1(g3), f4_mul(me, mz)), f4_mul(de, mz)), f4_mul(dz, me));
-	return f4_mul(f4_set1(2 * 3), sum);
+	/* with the sheared coordinates' errors dx = g5 (mx + mz) + org, dy =
+	 * g5 (my + mz) + org, dz = g3 mz + org, the edge functions' error is
+	 * de = 2 (g2 mx my + dy mx + dx my) = 2 ((g2 + 2 g5) mx my + (g5 mz +
+	 * org) (mx + my)), and the bound 6 (g3 me mz + de mz + dz me) */
+	f4 half_de = f4_add(f4_mul(f4_set1(g2 + 2 * g5), f4_mul(mx, my)),
+			    f4_mul(f4_add(f4_mul(f4_set1(g5), mz), org), f4_add(mx, my)));
+	f4 me_part = f4_mul(me, f4_add(f4_mul(f4_set1(2 * g3), mz), org));
+	return f4_mul(f4_set1(2 * 3), f4_add(me_part, f4_mul(f4_mul(f4_set1(2), half_de), mz)));
 }
 
 /* The lanes whose edge functions u, v, w do not have opposite signs (a zero
@@ -335,14 +337,17 @@ static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir
 	f4 u = f4_sub(f4_mul(cx, by), f4_mul(cy, bx));
 	f4 v = f4_sub(f4_mul(ax, cy), f4_mul(ay, cx));
 	f4 w = f4_sub(f4_mul(bx, ay), f4_mul(by, ax));
-	int mask = edges_inside(u, v, w), on_edge = mask & edges_zero(u, v, w);
-	if (on_edge) {
-		edges_exact(on_edge, ax, ay, bx, by, cx, cy, &u, &v, &w);
-		mask = edges_inside(u, v, w);
-	}
+	int mask = edges_inside(u, v, w);
 	*graze = 0;
 	if (!mask)
 		return 0;
+	int on_edge = mask & edges_zero(u, v, w);
+	if (on_edge) {
+		edges_exact(on_edge, ax, ay, bx, by, cx, cy, &u, &v, &w);
+		mask = edges_inside(u, v, w);
+		if (!mask)
+			return 0;
+	}
 	f4 bd = *band = block_band(bl, ro);
 	f4 lo = f4_sub(f4_set1(rd->tmin), bd), hi = f4_min(f4_add(f4_set1(rd->tmax), bd), f4_set1(cap));
 	f4 det = f4_add(f4_add(u, v), w);
