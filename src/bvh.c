@@ -454,7 +454,7 @@ static inline int casters(const bvh_tri4 *t)
 }
 
 /* Any-hit test of the blocks of leaf ref. */
-static bool leaf_occluded(const bvh *b, bvh_ref ref, const ray_org *ro, const ray_dir *rd)
+static bool leaf_occluded(const bvh *b, bvh_ref ref, const ray_org *ro, const ray_dir *rd, uint32_t *tri)
 {
 	const bvh_tri4 *bl = &b->blocks[bvh_ref_first(ref)];
 	for (uint32_t i = 0, n = bvh_ref_blocks(ref); i < n; i++, bl++) {
@@ -463,15 +463,17 @@ static bool leaf_occluded(const bvh *b, bvh_ref ref, const ray_org *ro, const ra
 		for (m &= casters(bl); m; m &= m - 1) {
 			int j = mask_first(m);
 			float tj = f4_lane(t, j);
-			if (hit_inside(b, ro, rd, bl, j, graze >> j & 1, f4_lane(band, j), &tj))
+			if (hit_inside(b, ro, rd, bl, j, graze >> j & 1, f4_lane(band, j), &tj)) {
+				*tri = lane_tri(bl, j);
 				return true;
+			}
 		}
 	}
 	return false;
 }
 
-/* Any-hit traversal of a prepared ray. */
-static bool occluded_prep(const bvh *b, const ray_org *ro, const ray_dir *rd)
+/* Any-hit traversal of a prepared ray; *tri receives the triangle found. */
+static bool occluded_prep(const bvh *b, const ray_org *ro, const ray_dir *rd, uint32_t *tri)
 {
 	bvh_ref stack[BVH_WIDE_STACK];
 	int sp = 0;
@@ -488,7 +490,7 @@ static bool occluded_prep(const bvh *b, const ray_org *ro, const ray_dir *rd)
 					stack[sp++] = nd->child[mask_first(m)];
 				continue;
 			}
-		} else if (leaf_occluded(b, cur, ro, rd)) {
+		} else if (leaf_occluded(b, cur, ro, rd, tri)) {
 			return true;
 		}
 		if (sp == 0)
@@ -501,12 +503,18 @@ static bool occluded_prep(const bvh *b, const ray_org *ro, const ray_dir *rd)
  * with r->tmin < t < r->tmax. */
 bool bvh_occluded(const bvh *b, const bvh_ray *r)
 {
+	uint32_t tri;
+	return bvh_occluded_by(b, r, &tri);
+}
+
+bool bvh_occluded_by(const bvh *b, const bvh_ray *r, uint32_t *tri)
+{
 	ray_org ro;
 	ray_dir rd;
 	plane_cache pc;
 	if (b->root == BVH_REF_EMPTY || !prep_ray(b, r, &ro, &rd, &pc))
 		return false;
-	return occluded_prep(b, &ro, &rd);
+	return occluded_prep(b, &ro, &rd, tri);
 }
 
 /* Rays per packet: PACKET_GROUPS groups of four lanes. */
@@ -722,10 +730,11 @@ static inline void lane_ready(packet *pk, int i)
 /* Decides the lanes of mask m of the packet at leaf ref, one ray at a time. */
 static void leaf_packet(const bvh *b, bvh_ref ref, packet *pk, int m, uint8_t *hit)
 {
+	uint32_t tri;
 	for (; m; m &= m - 1) {
 		int i = mask_first(m);
 		lane_ready(pk, i);
-		if (leaf_occluded(b, ref, pk->ro, &pk->one[i])) {
+		if (leaf_occluded(b, ref, pk->ro, &pk->one[i], &tri)) {
 			hit[i] = 1;
 			pk->alive &= ~(1 << i);
 		}

@@ -45,6 +45,8 @@ bool bvh_closest(const bvh *b, const bvh_ray *r, bvh_hit *hit);
 /* True when any shadow-casting triangle (not SCENE_TRI_NO_SHADOW) meets r
  * with r->tmin < t < r->tmax. */
 bool bvh_occluded(const bvh *b, const bvh_ray *r);
+/* bvh_occluded that also tells which triangle it found (*tri, when true). */
+bool bvh_occluded_by(const bvh *b, const bvh_ray *r, uint32_t *tri);
 /* Any-hit tests of n rays org + t*dirs[i], tmin < t < tmax[i], that share one
  * origin (the shadow rays of one point): sets hit[i] to 1 when ray i is blocked
  * by a shadow-casting triangle, else 0. Returns the number of blocked rays.

@@ -196,11 +196,11 @@ static uint64_t exact_key(const exact_worker *w, const shade_group *g, const sha
 }
 
 /* The segment test of the lazy tree's uniform cells, through the BVH. */
-static bool exact_blocked(void *ctx, v3 p, double u, double v)
+static bool exact_blocked(void *ctx, v3 p, double u, double v, uint32_t *hint)
 {
 	exact_worker *w = ctx;
 	w->st.segment_tests++;
-	return shaft_segment_blocked(&w->sh, w->b, p, u, v);
+	return shaft_segment_blocked(&w->sh, w->s, w->b, p, u, v, hint);
 }
 
 /* Queries every point of the pass and adds its irradiance to out. */

@@ -358,21 +358,25 @@ void lv_set_partial(lv_tree *t, lv_blocked_fn blocked, void *ctx)
 }
 
 /* LV_VISIBLE or LV_INVISIBLE for the line from the query point through
- * light point x, where no listed occluder meets it and all lines around agree. */
-static int lv_uniform_at(const lv_tree *t, lv_pt x)
+ * light point x, where no listed occluder meets it and all lines around
+ * agree; the segment test starts from the hint of leaf. */
+static int lv_uniform_at(lv_tree *t, int32_t leaf, lv_pt x)
 {
 	if (!t->blocked)
 		return LV_VISIBLE;
-	return t->blocked(t->blocked_ctx, t->p, x.u, x.v) ? LV_INVISIBLE : LV_VISIBLE;
+	uint32_t hint = (uint32_t)t->nodes[leaf].c;
+	bool hidden = t->blocked(t->blocked_ctx, t->p, x.u, x.v, &hint);
+	t->nodes[leaf].c = (int32_t)hint;
+	return hidden ? LV_INVISIBLE : LV_VISIBLE;
 }
 
 /* The same through the centre of fragment f. */
-static int lv_uniform_kind(const lv_tree *t, const lv_pt *f, uint32_t n)
+static int lv_uniform_kind(lv_tree *t, int32_t leaf, const lv_pt *f, uint32_t n)
 {
 	lv_pt c = { 0, 0 };
 	for (uint32_t k = 0; k < n; k++)
 		c.u += f[k].u / n, c.v += f[k].v / n;
-	return lv_uniform_at(t, c);
+	return lv_uniform_at(t, leaf, c);
 }
 
 /* Fills the line of edge a -> b with its form and tolerance. */
@@ -926,7 +930,7 @@ static int lv_point_side(const lv_tree *t, uint32_t i, lv_pt c)
  * union enters f, f is all hidden or all visible, and a point inside f tells
  * which. Else moves the occluders with such an edge to the front of partial
  * (*nbound of them) and returns LV_UNDEFINED. */
-static int lv_union_decide(lv_tree *t, const lv_pt *f, uint32_t n, uint32_t np, uint32_t *nbound)
+static int lv_union_decide(lv_tree *t, int32_t leaf, const lv_pt *f, uint32_t n, uint32_t np, uint32_t *nbound)
 {
 	double tol = 1e-9;
 	uint32_t nb = 0;
@@ -954,7 +958,7 @@ static int lv_union_decide(lv_tree *t, const lv_pt *f, uint32_t n, uint32_t np, 
 			unsure |= side == 0;
 		}
 		if (!unsure)
-			return lv_uniform_at(t, x);
+			return lv_uniform_at(t, leaf, x);
 	}
 	return LV_UNDEFINED;
 }
@@ -1012,9 +1016,9 @@ static int lv_leaf_test(lv_tree *t, int32_t leaf, const lv_pt *f, uint32_t n, ui
 			return -1;
 	}
 	if (np == 0)
-		return lv_uniform_kind(t, f, n);
+		return lv_uniform_kind(t, leaf, f, n);
 	uint32_t nbound = 0, noverlap = np;
-	int whole = lv_union_decide(t, f, n, np, &nbound);
+	int whole = lv_union_decide(t, leaf, f, n, np, &nbound);
 	if (whole != LV_UNDEFINED)
 		return whole;
 	if (nbound > 0) {
@@ -1176,7 +1180,7 @@ int lv_query(lv_tree *t, v3 p, lv_result *res)
 		if (kind == LV_UNIFORM) {
 			/* one line decides the fragment, not the cell: the lines of a
 			 * cell through different points need not form one piece */
-			kind = lv_uniform_kind(t, t->arena + e->off, e->n);
+			kind = lv_uniform_kind(t, e->node, t->arena + e->off, e->n);
 		}
 		if (kind == LV_UNDEFINED) {
 			uint32_t chosen = 0;

@@ -29,11 +29,14 @@ enum lv_kind {
 };
 
 /* Whether the segment from query point p to light point (u, v, 0) (frame
- * coordinates) meets a shadow-casting triangle: the test of LV_UNIFORM cells. */
-typedef bool (*lv_blocked_fn)(void *ctx, v3 p, double u, double v);
+ * coordinates) meets a shadow-casting triangle: the test of LV_UNIFORM cells.
+ * *hint is 0 or 1 + a triangle to try first (the one that blocked the last
+ * segment tested in the same leaf); it becomes 1 + the one found. */
+typedef bool (*lv_blocked_fn)(void *ctx, v3 p, double u, double v, uint32_t *hint);
 
 /* One node, 16 bytes: an inner node (line, negative child, positive child) or
- * an UNDEFINED leaf (first, count of its occluder list). */
+ * an UNDEFINED leaf (first, count of its occluder list); c of an UNDEFINED or
+ * UNIFORM leaf holds the hint of its last segment test. */
 typedef struct lv_node {
 	int32_t kind;
 	int32_t a, b, c;

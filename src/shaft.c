@@ -1120,9 +1120,32 @@ static bool shaft_poly_inner(const shaft *sh, const shaft_poly *o)
 	return true;
 }
 
+/* Relative margin by which a hint must block a segment to be trusted
+ * without the hierarchy's own (watertight) decision. */
+#define SHAFT_HINT_MARGIN 1e-7
+
+/* True when ray r passes clearly through the inside of triangle tri of s
+ * (beyond a margin at its edges and at the ends of the interval). */
+static bool shaft_clearly_blocks(const scene *s, uint32_t tri, const bvh_ray *r)
+{
+	if (tri >= s->ntris || s->tris[tri].flags & SCENE_TRI_NO_SHADOW)
+		return false;
+	const scene_tri *t = &s->tris[tri];
+	v3 a = s->pos[t->v[0]], e1 = v3_sub(s->pos[t->v[1]], a), e2 = v3_sub(s->pos[t->v[2]], a);
+	v3 pv = v3_cross(r->dir, e2), tv = v3_sub(r->org, a), qv = v3_cross(tv, e1);
+	double det = v3_dot(e1, pv);
+	if (!(fabs(det) > SHAFT_HINT_MARGIN * v3_len(r->dir) * v3_len(e1) * v3_len(e2)))
+		return false;
+	double bu = v3_dot(tv, pv) / det, bv = v3_dot(r->dir, qv) / det, bt = v3_dot(e2, qv) / det;
+	double m = SHAFT_HINT_MARGIN, span = r->tmax - r->tmin;
+	return bu > m && bv > m && bu + bv < 1 - m && bt > r->tmin + m * span && bt < r->tmax - m * span;
+}
+
 /* Whether the segment from p to the light point (u, v, 0) meets a triangle
- * inside the wedge (above R by tol_r, off the light plane by tol_l). */
-bool shaft_segment_blocked(const shaft *sh, const bvh *b, v3 p, double u, double v)
+ * inside the wedge (above R by tol_r, off the light plane by tol_l): the
+ * hinted triangle first, then the hierarchy. */
+bool shaft_segment_blocked(const shaft *sh, const scene *s, const bvh *b, v3 p, double u, double v,
+			   uint32_t *hint)
 {
 	v3 x = v3_make(u, v, 0);
 	double hx = v3_dot(sh->rn, x) - sh->rd;
@@ -1131,7 +1154,15 @@ bool shaft_segment_blocked(const shaft *sh, const bvh *b, v3 p, double u, double
 	v3 o = v3_add(sh->f.origin, shaft_dir_to_world(&sh->f, p));
 	v3 d = shaft_dir_to_world(&sh->f, v3_sub(x, p));
 	bvh_ray r = { o, d, sh->tol_r / hx, 1 - sh->tol_l / p.z };
-	return r.tmin < r.tmax && bvh_occluded(b, &r);
+	if (!(r.tmin < r.tmax))
+		return false;
+	if (*hint && shaft_clearly_blocks(s, *hint - 1, &r))
+		return true;
+	uint32_t tri;
+	if (!bvh_occluded_by(b, &r, &tri))
+		return false;
+	*hint = tri + 1;
+	return true;
 }
 
 int shaft_occluders(shaft *sh, const scene *s, const bvh *b)

@@ -115,8 +115,11 @@ int shaft_occluders(shaft *sh, const scene *s, const bvh *b);
 int shaft_narrow(shaft *sh, const v3 *light, int n, size_t npts, const uint32_t *from, size_t nfrom);
 
 /* Whether the segment from frame point p (on the receiver) to the light point
- * (u, v, 0) meets a shadow-casting triangle of b inside the pass's wedge. */
-bool shaft_segment_blocked(const shaft *sh, const bvh *b, v3 p, double u, double v);
+ * (u, v, 0) meets a shadow-casting triangle of b (over scene s) inside the
+ * pass's wedge. *hint is 0 or 1 + a triangle to try first; when the segment
+ * is blocked it becomes 1 + a triangle that blocks it. */
+bool shaft_segment_blocked(const shaft *sh, const scene *s, const bvh *b, v3 p, double u, double v,
+			   uint32_t *hint);
 
 /* A world-space direction in frame coordinates. */
 v3 shaft_dir_to_frame(const shaft_frame *f, v3 d);

@@ -6,6 +6,10 @@ EXTRA_DIST += tests/cli.sh tests/tap.h tests/cli-colors.scn
 TESTS += tests/seeds.sh
 EXTRA_DIST += tests/seeds.sh
 
+# A no_shadow object blocks nothing in the exact mode, segment tests included.
+TESTS += tests/no-shadow.sh
+EXTRA_DIST += tests/no-shadow.sh tests/data/no-shadow.scn
+
 # The exact integrator against 16384 stochastic samples on random triangle soups.
 check_PROGRAMS += tests/soup
 TESTS += tests/soup
