@@ -16,16 +16,23 @@
 
 /* Shading normals closer than this (1 - cos) to the receiver's normal count as flat. */
 #define EXACT_FLAT 1e-12
-/* A pass whose shaft holds more occluders than this is split in two (light or points)... */
+/* A pass whose shaft holds more occluders than this is split in two (light
+ * or points)... (the three split constants were chosen by measuring
+ * renders at 1280x720 of trex, sponza, conference, soda and default; each
+ * may be set with -D for such experiments) */
 #ifndef EXACT_SPLIT_OCC
-#define EXACT_SPLIT_OCC 256
+#define EXACT_SPLIT_OCC 128
 #endif
 /* ... at most this many times over. */
-#define EXACT_SPLIT_DEPTH 10
+#ifndef EXACT_SPLIT_DEPTH
+#define EXACT_SPLIT_DEPTH 6
+#endif
 /* A split halves the light rather than the points only when L' is this many
  * times wider than the points: halving the points halves each tree's
  * queries, halving the light makes every point query two trees. */
-#define EXACT_SPLIT_LIGHT_RATIO 16
+#ifndef EXACT_SPLIT_LIGHT_RATIO
+#define EXACT_SPLIT_LIGHT_RATIO 24
+#endif
 
 struct exact_worker {
 	const scene *s;
