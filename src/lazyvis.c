@@ -41,9 +41,9 @@ typedef struct lv_proj {
 	int n;          /* -1: not a convex polygon seen from there */
 	double lo_u, lo_v, hi_u, hi_v, tol, area;
 	lv_pt v[SHAFT_POLY_MAX + 1];
-	uint32_t edge_stamp; /* the query that edges and corner were computed for */
+	int flipped;         /* v holds the vertices in reverse order */
+	uint32_t edge_stamp; /* the query that edges were computed for */
 	uint32_t edges;      /* bit k: edge k may bound the union; all bits: unknown */
-	lv_pt corner[SHAFT_POLY_MAX]; /* the occluder's own vertices, projected */
 } lv_proj;
 
 /* A cluster's bounding box as seen from the query point. */
@@ -692,7 +692,8 @@ static const lv_proj *lv_projection(lv_tree *t, uint32_t i)
 		pr->lo_u = lv_min(pr->lo_u, q.u), pr->hi_u = lv_max(pr->hi_u, q.u);
 		pr->lo_v = lv_min(pr->lo_v, q.v), pr->hi_v = lv_max(pr->hi_v, q.v);
 	}
-	if (n >= 3 && lv_area(pr->v, (uint32_t)n) < 0)
+	pr->flipped = n >= 3 && lv_area(pr->v, (uint32_t)n) < 0;
+	if (pr->flipped)
 		for (int a = 0, b = n - 1; a < b; a++, b--) {
 			lv_pt tmp = pr->v[a];
 			pr->v[a] = pr->v[b];
@@ -821,13 +822,6 @@ static int lv_keep_partial(lv_tree *t, int32_t leaf, uint32_t np)
 }
 
 
-/* The central projection of frame point x from the query point p onto the light plane. */
-static lv_pt lv_project(v3 p, v3 x)
-{
-	double f = p.z / (p.z - x.z);
-	return (lv_pt){ p.x + (x.x - p.x) * f, p.y + (x.y - p.y) * f };
-}
-
 /* True when the segment a-b meets the interior of the convex counter-clockwise
  * fragment f (deeper than the tolerance: a segment along its boundary does not). */
 static bool lv_segment_enters(lv_pt a, lv_pt b, const lv_pt *f, uint32_t n, double tol)
@@ -865,8 +859,8 @@ static bool lv_edge_may_bound(v3 p, v3 a, v3 b, v3 m, const v3 *nb)
 }
 
 /* The edges of occluder i that may bound the union seen from the query point
- * (a bit per edge), with its vertices projected, once per query; all bits
- * when part of it is not nearer the light than the point. */
+ * (a bit per edge), once per query; all bits when part of it is not nearer
+ * the light than the point. */
 static uint32_t lv_bounding_edges(lv_tree *t, uint32_t i)
 {
 	lv_proj *pr = &t->proj[i];
@@ -881,7 +875,6 @@ static uint32_t lv_bounding_edges(lv_tree *t, uint32_t i)
 		if (!(o->v[k].z < zmax))
 			return pr->edges;
 		m = v3_add(m, o->v[k]);
-		pr->corner[k] = lv_project(p, o->v[k]);
 	}
 	m = v3_scale(m, 1.0 / o->n);
 	pr->edges = 0;
@@ -900,11 +893,15 @@ static bool lv_occluder_bounds(lv_tree *t, uint32_t i, const lv_pt *f, uint32_t 
 		*bad = true;
 		return true;
 	}
+	/* wholly nearer the light, so its projection is its own vertices, projected */
 	const lv_proj *pr = &t->proj[i];
 	int k = t->occ[i].poly->n;
-	for (int a = 0; a < k; a++)
-		if (edges >> a & 1u && lv_segment_enters(pr->corner[a], pr->corner[(a + 1) % k], f, n, tol))
+	for (int a = 0; a < k; a++) {
+		int b = (a + 1) % k;
+		if (edges >> a & 1u &&
+		    lv_segment_enters(pr->v[pr->flipped ? k - 1 - a : a], pr->v[pr->flipped ? k - 1 - b : b], f, n, tol))
 			return true;
+	}
 	return false;
 }
 
