@@ -15,18 +15,42 @@ static bool point_outside(const bvh_plane *pl, v3 x, double d)
 	return s - d > 8 * DBL_EPSILON * mag;
 }
 
-/* True when slot i of nd lies entirely outside one of the planes: its corner
- * least far along the plane's normal is outside (the boxes are scaled by scale). */
-static bool slot_outside(const bvh_node *nd, int i, const bvh_plane *planes, int np, double scale)
+/* Two floats of a node's box row as two doubles (exactly). */
+static inline __m128d row_pair(const float *row)
 {
-	for (int k = 0; k < np; k++) {
+	return _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64((const __m128i *)row)));
+}
+
+/* The lanes of the pair (x, y, z) of box corners outside plane pl with offset
+ * d, beyond rounding: point_outside on two points at once, bit for bit. */
+static inline int pair_outside(const bvh_plane *pl, __m128d x, __m128d y, __m128d z, double d)
+{
+	const __m128d sign = _mm_set1_pd(-0.0);
+	__m128d px = _mm_mul_pd(_mm_set1_pd(pl->n.x), x), py = _mm_mul_pd(_mm_set1_pd(pl->n.y), y);
+	__m128d pz = _mm_mul_pd(_mm_set1_pd(pl->n.z), z);
+	__m128d s = _mm_add_pd(_mm_add_pd(px, py), pz);
+	__m128d mag = _mm_add_pd(_mm_add_pd(_mm_add_pd(_mm_andnot_pd(sign, px), _mm_andnot_pd(sign, py)),
+					    _mm_andnot_pd(sign, pz)),
+				 _mm_set1_pd(fabs(d)));
+	__m128d out = _mm_cmpgt_pd(_mm_sub_pd(s, _mm_set1_pd(d)), _mm_mul_pd(_mm_set1_pd(8 * DBL_EPSILON), mag));
+	return _mm_movemask_pd(out);
+}
+
+/* Bit i set when slot i of nd lies entirely outside one of the planes: its
+ * corner least far along the plane's normal is outside (the boxes are scaled
+ * by scale). Two slots at a time, in double as point_outside. */
+static unsigned slots_outside(const bvh_node *nd, const bvh_plane *planes, int np, double scale)
+{
+	unsigned out = 0;
+	for (int k = 0; k < np && out != (1u << BVH_WIDTH) - 1; k++) {
 		const bvh_plane *pl = &planes[k];
-		v3 c = v3_make(nd->b[pl->n.x >= 0 ? 0 : 3][i], nd->b[pl->n.y >= 0 ? 1 : 4][i],
-			       nd->b[pl->n.z >= 0 ? 2 : 5][i]);
-		if (point_outside(pl, c, pl->d * scale))
-			return true;
+		const float *cx = nd->b[pl->n.x >= 0 ? 0 : 3], *cy = nd->b[pl->n.y >= 0 ? 1 : 4];
+		const float *cz = nd->b[pl->n.z >= 0 ? 2 : 5];
+		double d = pl->d * scale;
+		for (int h = 0; h < BVH_WIDTH; h += 2)
+			out |= (unsigned)pair_outside(pl, row_pair(cx + h), row_pair(cy + h), row_pair(cz + h), d) << h;
 	}
-	return false;
+	return out;
 }
 
 /* True when all three vertices of scene triangle tri are outside one plane. */
@@ -98,8 +122,9 @@ size_t bvh_cull(const bvh *b, const bvh_plane *planes, int nplanes, uint32_t **o
 			continue;
 		}
 		const bvh_node *nd = &b->nodes[cur];
+		unsigned away = slots_outside(nd, planes, nplanes, b->scale);
 		for (int i = BVH_WIDTH - 1; i >= 0; i--)
-			if (nd->child[i] != BVH_REF_EMPTY && !slot_outside(nd, i, planes, nplanes, b->scale))
+			if (nd->child[i] != BVH_REF_EMPTY && !(away >> i & 1u))
 				stack[sp++] = nd->child[i];
 	}
 	return o.len;
