@@ -1089,10 +1089,15 @@ static bool shaft_edge_inner_from(const v3 *at, int n, v3 a, v3 b, v3 m, v3 c)
 	for (int i = 0; i < n; i++) {
 		v3 x = at[i], xa = v3_sub(a, x), xb = v3_sub(b, x), xm = v3_sub(m, x), xc = v3_sub(c, x);
 		v3 nr = v3_cross(xa, xb);
-		double nl = v3_len(nr), fo = v3_dot(nr, xm), fc = v3_dot(nr, xc);
-		int o = fo > 1e-9 * nl * v3_len(xm) ? 1 : fo < -1e-9 * nl * v3_len(xm) ? -1 : 0;
-		int k = fc > 1e-9 * nl * v3_len(xc) ? 1 : fc < -1e-9 * nl * v3_len(xc) ? -1 : 0;
-		if (o == 0 || k == 0 || o == k || (so && o != so) || (sc && k != sc))
+		double fo = v3_dot(nr, xm), fc = v3_dot(nr, xc);
+		if (!((fo > 0 && fc < 0) || (fo < 0 && fc > 0)))
+			return false; /* the same side, or on the plane */
+		/* each beyond 1e-9 of its lengths' product, compared squared */
+		double nl2 = v3_dot(nr, nr);
+		if (!(fo * fo > 1e-18 * nl2 * v3_dot(xm, xm)) || !(fc * fc > 1e-18 * nl2 * v3_dot(xc, xc)))
+			return false;
+		int o = fo > 0 ? 1 : -1, k = -o;
+		if ((so && o != so) || (sc && k != sc))
 			return false;
 		so = o, sc = k;
 	}
