@@ -930,8 +930,9 @@ static bool opens_block(const char *text, size_t len)
 
 /* Skips the text of a branch not taken, up to the matching '#end' (consumed)
  * or, when else_ok, up to a '#else' or a true '#elseif' at the same level
- * (which open the taken branch). Returns true when a branch was opened. */
-static bool skip_branch(sdl_state *P, bool else_ok)
+ * (which open the taken branch); the end of the file first is an error at
+ * open_at, the directive what. Returns true when a branch was opened. */
+static bool skip_branch(sdl_state *P, bool else_ok, const diag_loc *open_at, const char *what)
 {
 	lex_state *L = L_OF(P);
 	int depth = 0;
@@ -944,8 +945,11 @@ static bool skip_branch(sdl_state *P, bool else_ok)
 		L->skipping = true;
 		int tok = raw_token(P, &v, &at);
 		L->skipping = false;
-		if (tok == 0)
+		if (tok == 0) {
+			diag_error(&P->diag, open_at, PN_EXIT_SCENE, "'%s' without '#end' before the end of the file",
+				   what);
 			return false;
+		}
 		if (tok != TK_DIRECTIVE)
 			continue;
 		int d = v.fn;
@@ -1106,8 +1110,9 @@ static void loop_end(sdl_state *P, lex_cond *c)
 		while_note(P, c);
 		return;
 	}
+	diag_loc open_at = c->at;
 	pop_cond(P);
-	skip_branch(P, false);
+	skip_branch(P, false, &open_at, "#while");
 }
 
 /* #end. */
@@ -1134,8 +1139,9 @@ static void do_else(sdl_state *P, int dir, const diag_loc *at)
 			nested(P, TK_START_COND, dir);
 		return;
 	}
+	diag_loc open_at = c->at;
 	pop_cond(P);
-	skip_branch(P, false);
+	skip_branch(P, false, &open_at, "#if");
 }
 
 /* #if, #ifdef, #ifndef. */
@@ -1146,7 +1152,8 @@ static void do_if(sdl_state *P, int dir, const diag_loc *at)
 	if (nested(P, dir == DIR_IF ? TK_START_COND : TK_START_IFDEF, dir) != 0 || !L->cond_ok)
 		L->cond_value = false;
 	bool taken = dir == DIR_IFNDEF ? !L->cond_value : L->cond_value;
-	if (taken || skip_branch(P, true))
+	const char *what = dir == DIR_IFDEF ? "#ifdef" : dir == DIR_IFNDEF ? "#ifndef" : "#if";
+	if (taken || skip_branch(P, true, at, what))
 		push_cond(P, DIR_IF, at);
 }
 
@@ -1168,16 +1175,16 @@ static void do_while(sdl_state *P, const diag_loc *at)
 		}
 		return;
 	}
-	skip_branch(P, false);
+	skip_branch(P, false, at, "#while");
 }
 
 /* #for (set up by lex_for from the parser). */
-static void do_for(sdl_state *P)
+static void do_for(sdl_state *P, const diag_loc *at)
 {
 	lex_state *L = L_OF(P);
 	L->for_skip = false;
 	if (nested(P, TK_START_FOR, DIR_FOR) != 0 || L->for_skip)
-		skip_branch(P, false);
+		skip_branch(P, false, at, "#for");
 }
 
 /* The file name[...] joined to the directory dir[0 .. dl), in a new string. */
@@ -1298,8 +1305,10 @@ static void do_unsupported(sdl_state *P, const diag_loc *at)
 	size_t n = 1;
 	const char *w = L->dir_text ? directive_word(L->dir_text, L->dir_len, &n) : "?";
 	diag_error(&P->diag, at, PN_EXIT_SCENE, "'#%.*s' is not supported by penumbra", (int)n, w);
+	char what[16];
+	snprintf(what, sizeof what, "#%.*s", (int)n, w);
 	if (opens_block(L->dir_text, L->dir_len))
-		skip_branch(P, false);
+		skip_branch(P, false, at, what);
 	else
 		drop_line(P, at->first_line);
 }
@@ -1339,7 +1348,7 @@ static void run_directive(sdl_state *P, int dir, const diag_loc *at)
 	case DIR_ELSE: case DIR_ELSEIF: do_else(P, dir, at); break;
 	case DIR_END: do_end(P, at); break;
 	case DIR_WHILE: do_while(P, at); break;
-	case DIR_FOR: do_for(P); break;
+	case DIR_FOR: do_for(P, at); break;
 	case DIR_INCLUDE: case DIR_DEBUG: case DIR_WARNING: case DIR_ERROR:
 		do_string_directive(P, dir, at);
 		break;
