@@ -1391,9 +1391,11 @@ int mesh_load_buffer(const char *name, char *buf, size_t len, mesh_data *out, ch
 	*out = (mesh_data){ 0 };
 	if (err && errlen)
 		err[0] = 0;
+	if (len >= 3 && memcmp(buf, "\xef\xbb\xbf", 3) == 0)
+		r.p += 3; /* a UTF-8 byte order mark, as Windows tools write one */
 	enum mesh_format f = format_by_name(name);
 	if (f == MESH_UNKNOWN)
-		f = format_by_content(buf);
+		f = format_by_content(r.p);
 	int e = f == MESH_OBJ ? obj_parse(&r) : f == MESH_OFF ? off_parse(&r) : f == MESH_PLY ? ply_parse(&r) :
 		rd_fail(&r, PN_EXIT_INPUT, "unknown mesh format (name it .obj, .off or .ply)");
 	if (!e && r.m->tri_nrm == NULL && r.m->nnrm) {

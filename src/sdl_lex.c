@@ -103,10 +103,21 @@ static diag_file *known_file(sdl_state *P, const char *name)
 	return NULL;
 }
 
+/* Drops a UTF-8 byte order mark at the start of text (len bytes and two NULs),
+ * as editors on Windows write one; returns the new length. */
+static size_t drop_bom(char *text, size_t len)
+{
+	if (len < 3 || memcmp(text, "\xef\xbb\xbf", 3) != 0)
+		return len;
+	memmove(text, text + 3, len - 1);
+	return len - 3;
+}
+
 /* Registers a file with its text (taking both); NULL when out of memory. */
 static diag_file *add_file(sdl_state *P, const char *name, char *text, size_t len)
 {
 	lex_state *L = L_OF(P);
+	len = drop_bom(text, len);
 	diag_file *f = malloc(sizeof *f);
 	char *n = strdup(name);
 	if (!f || !n || !grow1((void **)&L->files, L->nfiles, &L->capfiles, sizeof *L->files)) {

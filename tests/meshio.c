@@ -349,6 +349,17 @@ static void test_formats(void)
 	int e = load_text("MODEL.OFF", off, strlen(off), &m, err, sizeof err);
 	tap_ok(e == 0 && m.ntri == 1, "extensions in any case");
 	mesh_data_free(&m);
+	const char *names[] = { "bom.off", "bom.ply", "bom.obj", "bom.dat" };
+	for (int i = 0; i < 4; i++) {
+		const char *t = texts[i % 3];
+		char bom[512] = "\xef\xbb\xbf";
+		strcat(bom, t);
+		e = load_text(names[i], bom, strlen(bom), &m, err, sizeof err);
+		if (e)
+			tap_diag("%s: %s", names[i], err);
+		tap_ok(e == 0 && m.ntri == 1 && pos_is(&m, 2, 0, 1, 0), "a UTF-8 byte order mark is skipped: %s", names[i]);
+		mesh_data_free(&m);
+	}
 }
 
 /* Every kind of bad input gives its exact message and exit code. */
