@@ -330,6 +330,14 @@ static int main_parse_args(int argc, char **argv, main_args *a)
 		snprintf(size, sizeof size, "%dx%d", a->ro.width, a->ro.height);
 		return main_usage_error("image size %s is beyond the limits (32768 per side, 2^27 pixels)", size);
 	}
+	char err[256];
+	int rc = render_check_opts(&a->ro, err, sizeof err);
+	if (rc == PN_EXIT_USAGE)
+		return main_usage_error("%s", err);
+	if (rc != PN_EXIT_OK) {
+		fprintf(stderr, "penumbra: %s\n", err);
+		return rc;
+	}
 	if (!a->trace_path != !a->trace_pixel)
 		return main_usage_error("%s", "--trace-queries and --trace-pixel go together");
 	if (a->trace_pixel && (a->ro.trace_x >= a->ro.width || a->ro.trace_y >= a->ro.height)) {

@@ -430,7 +430,7 @@ static int render_tile(void *ctx, int thread, size_t job)
 }
 
 /* Checks the options against the documented limits before any allocation. */
-static int render_check_opts(const render_opts *o, char *err, size_t errlen)
+int render_check_opts(const render_opts *o, char *err, size_t errlen)
 {
 	if (!img_size_ok(o->width, o->height)) {
 		snprintf(err, errlen, "image size %dx%d is outside the limits (1..%d on each side, %ld pixels)",

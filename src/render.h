@@ -55,6 +55,9 @@ typedef struct render_stats {
 
 /* Default options (1280x720, exact, one sample per pixel, all cores). */
 render_opts render_defaults(void);
+/* Checks o against the limits of the image size, --aa and --tile: PN_EXIT_OK,
+ * or PN_EXIT_USAGE or PN_EXIT_RESOURCE with a message in err. */
+int render_check_opts(const render_opts *o, char *err, size_t errlen);
 /* Renders s into a new image *out (freed by the caller with img_free). Returns
  * PN_EXIT_OK or another PN_EXIT_ code with a message in err. */
 int render_image(const scene *s, const render_opts *o, img **out, render_stats *st,

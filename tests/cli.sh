@@ -49,6 +49,14 @@ run 2 "two scenes" "$scene" "$scene"
 run 2 "negative samples" -s -3 "$scene"
 run 2 "exposure not finite" --exposure nan "$scene"
 run 2 "aa out of range" --aa 0 "$scene"
+# Ranges are checked before the scene is read: with --check too, and ahead of its errors.
+printf 'sphere { 0, Undeclared }\n' >"$T/undeclared.scn"
+run 2 "aa above 16, scene with an error" --aa 17 "$T/undeclared.scn"
+tap_check "the message names --aa and its range" grep -q '^penumbra: --aa 17 is outside 1\.\.16$' "$T/err"
+run 2 "aa above 16 with --check" --check --aa 17 "$scene"
+run 2 "tile above 4096 with --check" --check --tile 5000 "$scene"
+tap_check "the message names the tile size and its range" grep -q '^penumbra: tile size 5000 is outside 1\.\.4096$' "$T/err"
+run 6 "more primary samples than 2^28, before the scene is read" --aa 16 -W 32768 -H 4096 "$T/undeclared.scn"
 tap_check "no file left by usage errors" test ! -e "$T/x.png" -a ! -e "$T/x.tga"
 
 # Input and scene errors.
