@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -400,48 +401,71 @@ static void main_staging_name(const char *path, int i, char *buf, size_t n)
 	snprintf(buf, n, "%.*s.penumbra-%ld-%d-%s", dirlen, path, (long)getpid(), i, path + dirlen);
 }
 
-/* Writes every requested output: all of them to staging names first, then
- * renamed, so a failure leaves none of them behind. Returns an exit code. */
-static int main_write_outputs(main_args *a, const img *im)
+/* The files of a run, written under staging names and renamed once all are. */
+typedef struct main_staged {
+	const char *final[MAIN_MAX_OUTPUTS + 1];
+	char name[MAIN_MAX_OUTPUTS + 1][4200];
+	int n;
+	char default_output[4096]; /* the image's name when no -o is given */
+} main_staged;
+
+/* Writes every requested image to its staging name (recorded in st). Returns an exit code. */
+static int main_stage_outputs(main_args *a, const img *im, main_staged *st)
 {
-	char buf[4096], err[512], stage[MAIN_MAX_OUTPUTS][4200];
+	char err[512];
 	if (a->noutputs == 0)
-		a->outputs[a->noutputs++] = main_default_output(a->scene, buf, sizeof buf);
-	int done = 0, rc = PN_EXIT_OK;
-	for (; done < a->noutputs && rc == PN_EXIT_OK; done++) {
-		main_staging_name(a->outputs[done], done, stage[done], sizeof stage[done]);
-		if (img_write(im, stage[done], &a->wo, err, sizeof err) != 0) {
-			char *at = strstr(err, stage[done]);  /* name the output, not its staging name */
+		a->outputs[a->noutputs++] = main_default_output(a->scene, st->default_output, sizeof st->default_output);
+	for (int i = 0; i < a->noutputs; i++) {
+		char *stage = st->name[st->n];
+		main_staging_name(a->outputs[i], i, stage, sizeof st->name[0]);
+		st->final[st->n++] = a->outputs[i];
+		if (img_write(im, stage, &a->wo, err, sizeof err) != 0) {
+			char *at = strstr(err, stage);  /* name the output, not its staging name */
 			if (at)
-				fprintf(stderr, "penumbra: %.*s%s%s\n", (int)(at - err), err, a->outputs[done],
-					at + strlen(stage[done]));
+				fprintf(stderr, "penumbra: %.*s%s%s\n", (int)(at - err), err, a->outputs[i],
+					at + strlen(stage));
 			else
 				fprintf(stderr, "penumbra: %s\n", err);
-			rc = PN_EXIT_OUTPUT;
-			break;
+			return PN_EXIT_OUTPUT;
 		}
 	}
-	for (int i = 0; i < done && rc == PN_EXIT_OK; i++)
-		if (rename(stage[i], a->outputs[i]) != 0) {
-			fprintf(stderr, "penumbra: cannot write %s: %s\n", a->outputs[i], strerror(errno));
+	return PN_EXIT_OK;
+}
+
+/* Renames the staged files to their names, or after a failure (rc) removes
+ * them, so a failed run leaves none of them behind. Returns the exit code. */
+static int main_commit_outputs(main_staged *st, int rc)
+{
+	struct stat sb;
+	for (int i = 0; i < st->n && rc == PN_EXIT_OK; i++)
+		if (stat(st->final[i], &sb) == 0 && S_ISDIR(sb.st_mode)) { /* before any rename */
+			fprintf(stderr, "penumbra: cannot write %s: %s\n", st->final[i], strerror(EISDIR));
+			rc = PN_EXIT_OUTPUT;
+		}
+	for (int i = 0; i < st->n && rc == PN_EXIT_OK; i++)
+		if (rename(st->name[i], st->final[i]) != 0) {
+			fprintf(stderr, "penumbra: cannot write %s: %s\n", st->final[i], strerror(errno));
 			rc = PN_EXIT_OUTPUT;
 		}
 	if (rc != PN_EXIT_OK)
-		for (int i = 0; i < done; i++)
-			unlink(stage[i]);
+		for (int i = 0; i < st->n; i++)
+			unlink(st->name[i]);
 	return rc;
 }
 
-/* Writes the --stats and --stats-json reports. */
+/* Writes the --stats report, and the --stats-json one to a staging name in st. */
 static int main_report(const main_args *a, const scene *s, const render_stats *rs, double tparse, double twrite,
-		       double t0)
+		       double t0, main_staged *st)
 {
 	stats_run run = { a->scene, a->mode_name, a->ro.width, a->ro.height, a->ro.aa, a->ro.threads,
 			  tparse, twrite, main_now() - t0, stats_peak_rss(), s, rs };
 	if (a->stats)
 		stats_print(&run, stderr);
 	if (a->stats_json) {
-		FILE *f = fopen(a->stats_json, "w");
+		main_staging_name(a->stats_json, MAIN_MAX_OUTPUTS, st->name[st->n], sizeof st->name[0]);
+		FILE *f = fopen(st->name[st->n], "w");
+		if (f)
+			st->final[st->n++] = a->stats_json;
 		if (!f) {
 			fprintf(stderr, "penumbra: cannot write %s: %s\n", a->stats_json, strerror(errno));
 			return PN_EXIT_OUTPUT;
@@ -591,10 +615,13 @@ static int main_run(main_args *a)
 		return rc;
 	}
 	double tw = main_now();
-	rc = main_interrupted ? PN_EXIT_INTERRUPTED : main_write_outputs(a, im);
+	main_staged st;
+	st.n = 0;
+	rc = main_interrupted ? PN_EXIT_INTERRUPTED : main_stage_outputs(a, im, &st);
 	tw = main_now() - tw;
 	if (rc == PN_EXIT_OK)
-		rc = main_report(a, &s, &rs, tparse, tw, t0);
+		rc = main_report(a, &s, &rs, tparse, tw, t0, &st);
+	rc = main_commit_outputs(&st, rc);
 	img_free(im);
 	scene_free(&s);
 	return rc;

@@ -26,7 +26,7 @@ done
 : >deep70.inc
 echo '#include "deep0.inc"' >deep.scn
 : >afile
-mkdir adir
+mkdir adir adir.png
 
 # A sanitizer build cannot run under ulimit -v: it gets an allocation limit instead.
 sanitized=no
@@ -157,6 +157,9 @@ under-proc | 5 | ^penumbra: cannot write /proc/penumbra-out.png: | | -o /proc/pe
 format     | 2 | has no known image extension (.exr, .png, .pfm) | | -o x.tga ok.scn
 no-value   | 2 | option requires an argument -- '"'W'"' | | ok.scn -W
 no-value-long | 2 | option '"'--output'"' requires an argument | | ok.scn --output
+stats-json | 5 | ^penumbra: cannot write afile/s.json: | | --stats-json afile/s.json ok.scn
+stats-dir  | 5 | ^penumbra: cannot write adir: Is a directory | | --stats-json adir ok.scn
+out-dir    | 5 | ^penumbra: cannot write adir.png: Is a directory | | -o ../out/first.png -o adir.png ok.scn
 second-out | 5 | ^penumbra: cannot write afile/x.pfm: | | -o ../out/first.png -o afile/x.pfm ok.scn
 '
 
