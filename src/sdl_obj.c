@@ -453,12 +453,22 @@ static bool m2_indices_ok(sdl_state *P, sdl_obj *m, int section, obj_list *l, co
 	return true;
 }
 
+/* False after reporting when the points of l include 2-vectors, which only
+ * a polygon takes (as POV-Ray's, in the plane z = 0). */
+static bool list_no_2d(sdl_state *P, const obj_list *l, const char *what)
+{
+	if (!l->n2)
+		return true;
+	ERR(P, &l->first2_at, "expected a 3-component vector for %s, got a 2-component vector", what);
+	return false;
+}
+
 /* One mesh2 section with its announced count. */
 sdl_obj *obj_mesh2_section(sdl_state *P, sdl_obj *m, int section, const sdl_value *count,
 			   const diag_loc *count_at, obj_list *l, const diag_loc *kw)
 {
 	long n;
-	bool ok = m && l && !l->failed && m2_order_ok(P, m, section, kw);
+	bool ok = m && l && !l->failed && list_no_2d(P, l, "a point") && m2_order_ok(P, m, section, kw);
 	ok = ok && val_to_int(P, count, count_at, m2_names[section], 0, SDL_MAX_VERTICES, &n);
 	if (ok && (size_t)n != l->n) {
 		ERR(P, count_at, "%s announces %ld items but lists %zu", m2_names[section], n, l->n);
@@ -708,7 +718,7 @@ sdl_obj *obj_polygon_light(sdl_state *P, const sdl_value *first, const diag_loc 
 	float rgb[3];
 	sdl_obj *o = NULL;
 	v3 *pts = NULL;
-	if (!rest || rest->failed)
+	if (!rest || rest->failed || !list_no_2d(P, rest, "a vertex of the polygon_light"))
 		goto done;
 	if (colour && rest->has_colour) {
 		ERR(P, colour_at, "the polygon_light has two colours");
@@ -842,6 +852,11 @@ obj_list *obj_list_add(sdl_state *P, obj_list *l, const sdl_value *v, const diag
 	if (l->has_colour) {
 		ERR(P, at, "a point after the colour");
 		l->failed = true;
+	} else if (v->type == VAL_VECTOR && v->n == 2) {
+		if (l->n2++ == 0)
+			l->first2_at = *at;
+		if (list_room(P, l, at))
+			l->pts[l->n++] = v3_make(v->u.v[0], v->u.v[1], 0);
 	} else if (!val_to_v3(P, v, at, "a point", &p)) {
 		l->failed = true;
 	} else if (list_room(P, l, at)) {

@@ -54,6 +54,8 @@ typedef struct obj_list {
 	double *nums;
 	uint32_t max_index;     /* faces: the largest index, and where it is */
 	diag_loc max_at;
+	size_t n2;              /* points: how many were 2-vectors (z = 0, polygon only) */
+	diag_loc first2_at;     /* and where the first of them is */
 	bool has_colour;        /* points: a colour closed the list (polygon_light) */
 	float colour[3];
 	diag_loc colour_at;
