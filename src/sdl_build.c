@@ -125,12 +125,15 @@ static double xf_det(const xf *t)
 		+ m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
 
-/* True when the triangle a, b, c has no area (its edges are parallel or zero). */
-static bool degenerate(v3 a, v3 b, v3 c)
+/* 1 when the triangle a, b, c has no area (its edges are parallel or zero),
+ * -1 when its area is beyond the range of doubles, else 0. */
+static int degenerate(v3 a, v3 b, v3 c)
 {
 	v3 e1 = v3_sub(b, a), e2 = v3_sub(c, a);
 	double n = v3_len(v3_cross(e1, e2));
-	return !(n > 1e-14 * v3_len(e1) * v3_len(e2)) || !isfinite(n);
+	if (!isfinite(n))
+		return -1;
+	return !(n > 1e-14 * v3_len(e1) * v3_len(e2));
 }
 
 /* Checks that the scene stays within its limits after adding npos positions and ntri triangles. */
@@ -176,7 +179,13 @@ static void append_mesh(sdl_state *P, const mesh_data *d, const build_ctx *c, ui
 	size_t kept = 0;
 	for (size_t i = 0; i < d->ntri; i++) {
 		const uint32_t *v = d->tri[i];
-		if (degenerate(pos[v[0]], pos[v[1]], pos[v[2]])) {
+		int deg = degenerate(pos[v[0]], pos[v[1]], pos[v[2]]);
+		if (deg < 0) {
+			ERR(P, at, "a triangle of this object is too large: its area is beyond the range of numbers");
+			s->ntris -= d->ntri; /* the scene is discarded with the error */
+			return;
+		}
+		if (deg) {
 			b->degenerate++;
 			continue;
 		}
