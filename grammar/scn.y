@@ -119,7 +119,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %precedence RED GREEN BLUE
 %precedence '.'
 
-%type <val> expr aexpr vcomps min_args max_args sexpr cat_args cparts
+%type <val> expr aexpr vcomps min_args max_args sexpr cat_args cparts named_colour
 %type <obj> object shape mesh_tris m2_body children
 %type <list> points faces mlist
 %type <mods> mods light_mods
@@ -196,6 +196,7 @@ object
 	| LIGHT_SOURCE '{' expr ',' expr light_mods '}'   { $$ = obj_light(P, &$3, &@3, &$5, &@5, $6, &@1); }
 	| LIGHT_SOURCE '{' expr COLOR aexpr light_mods '}' { $$ = obj_light(P, &$3, &@3, &$5, &@5, $6, &@1); }
 	| LIGHT_SOURCE '{' expr RGB aexpr light_mods '}'   { $5 = val_rgb(P, &$5, &@5); $$ = obj_light(P, &$3, &@3, &$5, &@5, $6, &@1); }
+	| LIGHT_SOURCE '{' expr named_colour light_mods '}' { $$ = obj_light(P, &$3, &@3, &$4, &@4, $5, &@1); }
 	| POLYGON_LIGHT '{' expr points light_mods '}'    { $$ = obj_polygon_light(P, &$3, &@3, $4, NULL, NULL, $5, &@1); }
 	| POLYGON_LIGHT '{' expr points COLOR aexpr light_mods '}' { $$ = obj_polygon_light(P, &$3, &@3, $4, &$6, &@6, $7, &@1); }
 	| POLYGON_LIGHT '{' expr points RGB aexpr light_mods '}' { $6 = val_rgb(P, &$6, &@6); $$ = obj_polygon_light(P, &$3, &@3, $4, &$6, &@6, $7, &@1); }
@@ -386,6 +387,16 @@ aexpr
 	| MAX '(' max_args ')'                  { $$ = $3; }
 	| CONCAT '(' cat_args ')'               { $$ = $3; }
 	| STR '(' expr ',' expr ',' expr ')'    { $$ = val_str(P, &$3, &$5, &$7, &@1); }
+	;
+
+/* A light's colour after its position without a comma: POV-Ray's
+ * light_source { <0, 5, 0> White }, and arithmetic on the name. */
+named_colour
+	: IDENT                                 { $$ = val_named(P, $1, &@1); }
+	| named_colour '*' aexpr                { $$ = val_binary(P, '*', &$1, &$3, &@2); }
+	| named_colour '/' aexpr                { $$ = val_binary(P, '/', &$1, &$3, &@2); }
+	| named_colour '+' aexpr                { $$ = val_binary(P, '+', &$1, &$3, &@2); }
+	| named_colour '-' aexpr                { $$ = val_binary(P, '-', &$1, &$3, &@2); }
 	;
 
 vcomps
