@@ -75,6 +75,7 @@ static sdl_state *state_new(const sdl_opts *o, scene *out)
 	}
 	P->image_width = o && o->image_width > 0 ? o->image_width : 1280;
 	P->image_height = o && o->image_height > 0 ? o->image_height : 720;
+	P->version = SDL_LANGUAGE_VERSION;
 	if (o) {
 		P->lex.include_dirs = o->include_dirs;
 		P->lex.ninclude = o->ninclude;

@@ -26,6 +26,7 @@
 #define SDL_MAX_FILE_BYTES 2147483000u  /* size of one scene or include file */
 #define SDL_PLANE_FACTOR 100.0          /* side of a plane's square / diagonal of the scene */
 #define SDL_CIRCULAR_SIDES 32           /* sides of a circular area light's polygon */
+#define SDL_LANGUAGE_VERSION 3.7        /* the POV-Ray language version, the constant version */
 
 /* How to parse. */
 typedef struct sdl_opts {

@@ -101,6 +101,7 @@ static const kw_entry keywords[] = {
 	{ "up", TK_UP, 0 },
 	{ "vcross", TK_FUNC2, FN_VCROSS },
 	{ "vdot", TK_FUNC2, FN_VDOT },
+	{ "version", TK_CONST, 5 },
 	{ "vertex_vectors", TK_VERTEX_VECTORS, 0 },
 	{ "vlength", TK_FUNC1, FN_VLENGTH },
 	{ "vnormalize", TK_FUNC1, FN_VNORMALIZE },
@@ -164,7 +165,7 @@ static const char *const unsupported[] = {
 	"transmit", "triangle_wave", "triangular", "ttf", "turb_depth", "turbulence", "type", "u",
 	"u_steps", "uint16be", "uint16le", "uint8", "ultra_wide_angle", "undef", "use_alpha",
 	"use_color", "use_colour", "use_index", "utf8", "uv", "uv_indices", "uv_mapping",
-	"uv_vectors", "v", "v_steps", "val", "variance", "vaxis_rotate", "version", "vrotate", "vstr",
+	"uv_vectors", "v", "v_steps", "val", "variance", "vaxis_rotate", "vrotate", "vstr",
 	"vturbulence", "warning", "warp", "water_level", "waves", "while", "width", "wood",
 	"wrinkles", "write", "xyz",
 };

@@ -598,7 +598,7 @@ int lex_word(sdl_state *P, const char *text, size_t len, SCN_STYPE *val, const d
 	}
 	if (s->kw_token == TK_CONST)
 		val->num = s->kw_arg == 2 ? SDL_PI : s->kw_arg == 3 ? P->image_height
-			 : s->kw_arg == 4 ? P->image_width : s->kw_arg;
+			 : s->kw_arg == 4 ? P->image_width : s->kw_arg == 5 ? P->version : s->kw_arg;
 	else if (s->kw_token == TK_UNSUPPORTED)
 		val->str = s->kw_name;
 	else if (s->kw_token)
@@ -1440,11 +1440,12 @@ void lex_string_arg(sdl_state *P, const sdl_value *v, const diag_loc *at)
 	L->string_at = *at;
 }
 
-/* #version: accepted (penumbra has one language). */
+/* #version: sets what the constant version reads (penumbra has one language). */
 void lex_version(sdl_state *P, const sdl_value *v, const diag_loc *at)
 {
 	double x;
-	val_to_float(P, v, at, "#version", &x);
+	if (val_to_float(P, v, at, "#version", &x))
+		P->version = x;
 }
 
 /* Rewords the "expecting A or B" part of bison's message as "; expected 'A' or 'B'". */

@@ -32,6 +32,7 @@ typedef struct sdl_state {
 	size_t live_objects_count; /* objects alive (SDL_MAX_LIVE_OBJECTS) */
 	size_t *live_objects;    /* &live_objects_count, for the objects to count themselves */
 	double image_width, image_height; /* the render's size, for image_width and image_height */
+	double version;          /* the constant version: 3.7, or what #version set last */
 } sdl_state;
 
 /* A copy of s[0 .. n) in the string store (NUL-terminated); NULL after
