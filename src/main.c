@@ -284,7 +284,11 @@ static int main_option(int opt, const char *arg, main_args *a)
 		a->pov_samples = (int)n;
 		return 0;
 	}
-	case 'D': a->diff_png = arg; return 0;
+	case 'D':
+		if (!img_format_known(arg))
+			return main_usage_error("--diff-png: '%s' has no known image extension (.png, .exr, .pfm)", arg);
+		a->diff_png = arg;
+		return 0;
 	case 'n': a->channel = arg; return 0;
 	case 'M': a->mask = arg; return 0;
 	case 'r':

@@ -138,6 +138,9 @@ tap_check "--compare with an all-white mask compares every pixel" grep -q '^pixe
 run 4 "--compare images of different sizes" --compare "$T/t1.exr" "$T/exact.exr"
 run 4 "--compare a missing image" --compare "$T/t1.exr" "$T/none.exr"
 run 2 "--compare with one image" --compare "$T/t1.exr"
+run 2 "--diff-png of no known format, before comparing" --compare --diff-png "$T/diff.jpg" "$T/t1.exr" "$T/t1.exr"
+tap_check "the message names --diff-png" grep -q "^penumbra: --diff-png: '.*diff.jpg' has no known image extension" "$T/err"
+tap_check "and nothing was compared" [ ! -s "$T/out" ]
 
 # SIGINT during a render: exit 130 and no file.
 "$PENUMBRA" -W 2048 -H 2048 --aa 4 -m stochastic -s 256 -o "$T/int.png" "$scene" 2>"$T/err" &
