@@ -502,14 +502,23 @@ static bool signed_number(const char **p, const char *end, double *out)
 	return true;
 }
 
-/* "<a, b, c>" of three number literals: one VECTOR3 token after ',' or '{',
- * or '<' (the caller scans the rest again) elsewhere or when a number is too large. */
+/* True when a '<' after the raw token prev cannot be a comparison: after ',',
+ * '{', area_light, or a vector literal (a comma left out, as POV-Ray allows:
+ * "area_light <8, 0, 0> <0, 0, 8> 4, 4", "box { <0, 0, 0> <1, 1, 1> }"). */
+static bool vector_may_start(int prev)
+{
+	return prev == ',' || prev == '{' || prev == TK_VECTOR3 || prev == TK_AREA_LIGHT;
+}
+
+/* "<a, b, c>" of three number literals: one VECTOR3 token where a '<' cannot
+ * be a comparison (see vector_may_start), or '<' (the caller scans the rest
+ * again) elsewhere or when a number is too large. */
 int lex_vector(sdl_state *P, const char *text, size_t len, SCN_STYPE *val, diag_loc *at)
 {
 	lex_state *L = L_OF(P);
 	const char *p = text + 1, *end = text + len;
 	double v[3];
-	bool ok = !L->skipping && (L->prev_raw == ',' || L->prev_raw == '{');
+	bool ok = !L->skipping && vector_may_start(L->prev_raw);
 	for (int i = 0; i < 3 && ok; i++) {
 		ok = signed_number(&p, end, &v[i]);
 		while (ok && p < end && (*p == ' ' || *p == '\t'))
@@ -673,6 +682,26 @@ static int end_directive(sdl_state *P, diag_loc *at, const diag_loc *where)
 	return TK_END_DIRECTIVE;
 }
 
+/* The comma POV-Ray reads after a vector literal before another one or a
+ * number written without it: the token just read (tok, val, at) is kept to
+ * be read next. */
+static int implicit_comma(sdl_state *P, int tok, const SCN_STYPE *val, diag_loc *at)
+{
+	lex_state *L = L_OF(P);
+	lex_source *s = L->top;
+	s->has_unread = true;
+	s->unread_tok = tok;
+	s->unread_val = *val;
+	s->unread_at = *at;
+	s->unread_text = L->tok_text;
+	s->unread_len = L->tok_len;
+	L->tok_text = NULL;
+	L->tok_len = 0;
+	at->last_line = at->first_line;
+	at->last_column = at->first_column;
+	return ',';
+}
+
 /* The next token for a parser: given back tokens first, directives carried
  * out, included files entered and left. */
 static int fetch(sdl_state *P, SCN_STYPE *val, diag_loc *at)
@@ -701,7 +730,10 @@ static int fetch(sdl_state *P, SCN_STYPE *val, diag_loc *at)
 			run_directive(P, s->pending_dir, &s->pending_at);
 			continue;
 		}
+		int before = L->prev_raw;
 		int tok = raw_token(P, val, at);
+		if ((tok == TK_VECTOR3 || tok == TK_NUMBER) && before == TK_VECTOR3)
+			return implicit_comma(P, tok, val, at);
 		if (tok == TK_DIRECTIVE) {
 			if (directive_at_top(P)) {
 				set_pending(P, val->fn, at);
