@@ -142,6 +142,7 @@ directive
 	| START_DECLARE IDENT '=' finish        { sym_declare_texture(P, $2, &@2, &$4, VAL_FINISH); }
 	| START_DECLARE IDENT '=' texture       { sym_declare_texture(P, $2, &@2, &$4, VAL_TEXTURE); }
 	| START_DECLARE IDENT '=' TRANSFORM '{' xf_items '}' { sym_declare_transform(P, $2, &@2, $6); }
+	| START_DECLARE IDENT '=' CAMERA '{' cam_items '}' { sym_declare_camera(P, $2, &@2, $6); }
 	| START_COND '(' expr ')'               { lex_condition(P, &$3, &@3); }
 	| START_IFDEF '(' IDENT ')'             { lex_ifdef(P, $3); }
 	| START_UNDEF IDENT                     { sym_undef(P, $2, &@2); }
@@ -177,6 +178,7 @@ gs_items
 
 cam_items
 	: %empty                                { $$ = build_camera_new(P); }
+	| IDENT                                 { $$ = build_camera_named(P, build_camera_new(P), $1, &@1); }
 	| cam_items PERSPECTIVE                 { $$ = $1; }
 	| cam_items LOCATION expr               { $$ = build_camera_set(P, $1, SCENE_CAM_LOCATION, &$3, &@3); }
 	| cam_items LOOK_AT expr                { $$ = build_camera_set(P, $1, SCENE_CAM_LOOK_AT, &$3, &@3); }

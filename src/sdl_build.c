@@ -571,6 +571,22 @@ scene_camera *build_camera_transform(sdl_state *P, scene_camera *c, xf *t)
 	return c;
 }
 
+/* A declared camera named first in camera { }: a copy of it, which the items
+ * after the name change. */
+scene_camera *build_camera_named(sdl_state *P, scene_camera *c, sym *s, const diag_loc *at)
+{
+	sdl_value v = val_named(P, s, at);
+	if (!c || v.type == VAL_ERROR)
+		return c;
+	if (v.type != VAL_CAMERA) {
+		char buf[48];
+		ERR(P, at, "expected a declared camera, got %s", val_type_name(&v, buf, sizeof buf));
+	} else {
+		*c = *sym_lookup(&P->syms, s)->cam;
+	}
+	return c;
+}
+
 /* The camera of the scene (the last one given, as in POV-Ray). */
 void build_camera(sdl_state *P, scene_camera *c, const diag_loc *at)
 {

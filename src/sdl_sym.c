@@ -19,8 +19,10 @@ static void binding_clear(sym_binding *b)
 {
 	obj_release(b->obj);
 	free(b->xfm);
+	free(b->cam);
 	b->obj = NULL;
 	b->xfm = NULL;
+	b->cam = NULL;
 }
 
 /* Frees every identifier and value. */
@@ -201,12 +203,19 @@ void sym_declare_value(sdl_state *P, sym *s, const diag_loc *at, const sdl_value
 {
 	(void)at;
 	sym_binding b = { .level = declare_level(P), .val = *v };
-	if (v->type == VAL_OBJECT || v->type == VAL_TRANSFORM) {
+	if (v->type == VAL_OBJECT || v->type == VAL_TRANSFORM || v->type == VAL_CAMERA) {
 		const sym_binding *src = sym_lookup(&P->syms, v->u.sym);
 		if (!src || src->val.type != v->type) {
 			b.val = val_error();
 		} else if (v->type == VAL_OBJECT) {
 			b.obj = obj_retain(src->obj);
+		} else if (v->type == VAL_CAMERA) {
+			b.cam = malloc(sizeof *b.cam);
+			if (!b.cam) {
+				sdl_out_of_memory(P, vat);
+				return;
+			}
+			*b.cam = *src->cam;
 		} else {
 			b.xfm = malloc(sizeof *b.xfm);
 			if (!b.xfm) {
@@ -242,6 +251,14 @@ void sym_declare_transform(sdl_state *P, sym *s, const diag_loc *at, xf *t)
 {
 	(void)at;
 	sym_binding b = { .level = declare_level(P), .val = { .type = t ? VAL_TRANSFORM : VAL_ERROR }, .xfm = t };
+	bind(P, s, &b);
+}
+
+/* #declare Name = camera { ... }. */
+void sym_declare_camera(sdl_state *P, sym *s, const diag_loc *at, scene_camera *c)
+{
+	(void)at;
+	sym_binding b = { .level = declare_level(P), .val = { .type = c ? VAL_CAMERA : VAL_ERROR }, .cam = c };
 	bind(P, s, &b);
 }
 

@@ -19,6 +19,7 @@ typedef struct sym_binding {
 	sdl_value val;          /* the value (for objects and transforms: its kind) */
 	struct sdl_obj *obj;    /* a declared object (one reference) */
 	xf *xfm;                /* a declared transform */
+	struct scene_camera *cam; /* a declared camera */
 } sym_binding;
 
 /* An identifier, interned: the same name always gives the same sym. */
@@ -76,6 +77,8 @@ void sym_declare_value(struct sdl_state *P, sym *s, const diag_loc *at, const sd
 void sym_declare_object(struct sdl_state *P, sym *s, const diag_loc *at, struct sdl_obj *o);
 void sym_declare_texture(struct sdl_state *P, sym *s, const diag_loc *at, const sdl_tex *t, int kind);
 void sym_declare_transform(struct sdl_state *P, sym *s, const diag_loc *at, xf *t);
+/* #declare Name = camera { ... } (taking c, NULL after an error). */
+void sym_declare_camera(struct sdl_state *P, sym *s, const diag_loc *at, struct scene_camera *c);
 /* #undef. */
 void sym_undef(struct sdl_state *P, sym *s, const diag_loc *at);
 

@@ -49,6 +49,7 @@ const char *val_type_name(const sdl_value *v, char *buf, size_t len)
 	case VAL_FINISH: return "a finish";
 	case VAL_TEXTURE: return "a texture";
 	case VAL_TRANSFORM: return "a transform";
+	case VAL_CAMERA: return "a camera";
 	default: return "an erroneous value";
 	}
 }
@@ -91,7 +92,7 @@ sdl_value val_named(sdl_state *P, sym *s, const diag_loc *at)
 	const sym_binding *b = sym_lookup(&P->syms, s);
 	if (b) {
 		sdl_value v = b->val;
-		if (v.type == VAL_OBJECT || v.type == VAL_TRANSFORM)
+		if (v.type == VAL_OBJECT || v.type == VAL_TRANSFORM || v.type == VAL_CAMERA)
 			v.u.sym = s;
 		return v;
 	}

@@ -28,7 +28,8 @@ typedef enum val_type {
 	VAL_PIGMENT,
 	VAL_FINISH,
 	VAL_TEXTURE,
-	VAL_TRANSFORM  /* a declared transform, by its identifier */
+	VAL_TRANSFORM, /* a declared transform, by its identifier */
+	VAL_CAMERA     /* a declared camera, by its identifier */
 } val_type;
 
 /* Which parts of a texture are given. */
