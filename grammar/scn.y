@@ -125,7 +125,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %type <mods> mods light_mods
 %type <xfm> xform xf_items
 %type <tex> pigment finish texture pig_body pig_mods fin_items tex_items
-%type <cam> cam_items
+%type <cam> cam_items cam_named
 
 %%
 
@@ -143,6 +143,7 @@ directive
 	| START_DECLARE IDENT '=' texture       { sym_declare_texture(P, $2, &@2, &$4, VAL_TEXTURE); }
 	| START_DECLARE IDENT '=' TRANSFORM '{' xf_items '}' { sym_declare_transform(P, $2, &@2, $6); }
 	| START_DECLARE IDENT '=' CAMERA '{' cam_items '}' { sym_declare_camera(P, $2, &@2, $6); }
+	| START_DECLARE IDENT '=' CAMERA '{' cam_named '}' { sym_declare_camera(P, $2, &@2, $6); }
 	| START_COND '(' expr ')'               { lex_condition(P, &$3, &@3); }
 	| START_IFDEF '(' IDENT ')'             { lex_ifdef(P, $3); }
 	| START_UNDEF IDENT                     { sym_undef(P, $2, &@2); }
@@ -163,6 +164,7 @@ scene
 item
 	: object                                { build_add_object(P, $1); }
 	| CAMERA '{' cam_items '}'              { build_camera(P, $3, &@1); }
+	| CAMERA '{' cam_named '}'              { build_camera(P, $3, &@1); }
 	| GLOBAL_SETTINGS '{' gs_items '}'
 	| BACKGROUND '{' expr '}'               { build_background(P, &$3, &@3); }
 	| error
@@ -178,7 +180,6 @@ gs_items
 
 cam_items
 	: %empty                                { $$ = build_camera_new(P); }
-	| IDENT                                 { $$ = build_camera_named(P, build_camera_new(P), $1, &@1); }
 	| cam_items PERSPECTIVE                 { $$ = $1; }
 	| cam_items LOCATION expr               { $$ = build_camera_set(P, $1, SCENE_CAM_LOCATION, &$3, &@3); }
 	| cam_items LOOK_AT expr                { $$ = build_camera_set(P, $1, SCENE_CAM_LOOK_AT, &$3, &@3); }
@@ -189,6 +190,13 @@ cam_items
 	| cam_items DIRECTION expr              { $$ = build_camera_set(P, $1, SCENE_CAM_DIRECTION, &$3, &@3); }
 	| cam_items xform                       { $$ = build_camera_transform(P, $1, $2); }
 	| cam_items error                       { $$ = $1; }
+	;
+
+/* A declared camera, then only transforms (as in POV-Ray 3.5 and later). */
+cam_named
+	: IDENT                                 { $$ = build_camera_named(P, build_camera_new(P), $1, &@1); }
+	| cam_named xform                       { $$ = build_camera_transform(P, $1, $2); }
+	| cam_named error                       { $$ = $1; }
 	;
 
 /* Objects */
