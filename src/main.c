@@ -407,8 +407,8 @@ static void main_staging_name(const char *path, int i, char *buf, size_t n)
 
 /* The files of a run, written under staging names and renamed once all are. */
 typedef struct main_staged {
-	const char *final[MAIN_MAX_OUTPUTS + 1];
-	char name[MAIN_MAX_OUTPUTS + 1][4200];
+	const char *final[MAIN_MAX_OUTPUTS + 2]; /* the images, --stats-json, --trace-queries */
+	char name[MAIN_MAX_OUTPUTS + 2][4200];
 	int n;
 	char default_output[4096]; /* the image's name when no -o is given */
 } main_staged;
@@ -549,11 +549,13 @@ static void main_library_dirs(main_args *a, char *env_copy)
 #endif
 }
 
-/* Parses, renders and writes; returns the exit code. */
-/* Opens the --trace-queries file with its header line. */
-static int main_open_trace(main_args *a)
+/* Opens the --trace-queries file, under a staging name in st, with its header line. */
+static int main_open_trace(main_args *a, main_staged *st)
 {
-	a->ro.trace = fopen(a->trace_path, "w");
+	main_staging_name(a->trace_path, MAIN_MAX_OUTPUTS + 1, st->name[st->n], sizeof st->name[0]);
+	a->ro.trace = fopen(st->name[st->n], "w");
+	if (a->ro.trace)
+		st->final[st->n++] = a->trace_path;
 	if (!a->ro.trace) {
 		fprintf(stderr, "penumbra: cannot write %s: %s\n", a->trace_path, strerror(errno));
 		return PN_EXIT_OUTPUT;
@@ -563,6 +565,54 @@ static int main_open_trace(main_args *a)
 	return PN_EXIT_OK;
 }
 
+/* Closes the --trace-queries file; the errno of its failure, or 0. */
+static int main_close_trace(main_args *a)
+{
+	int e = a->ro.trace && fclose(a->ro.trace) != 0 ? errno : 0;
+	a->ro.trace = NULL;
+	return e;
+}
+
+/* Renders the parsed scene s and writes its outputs; returns the exit code. */
+static int main_render(main_args *a, const scene *s, double tparse, double t0)
+{
+	main_progress prog = { .start = main_now(), .last = 0 };
+	bool show = a->progress == 1 || (a->progress < 0 && !a->quiet && isatty(2));
+	if (show) {
+		a->ro.progress = main_progress_update;
+		a->ro.progress_ctx = &prog;
+	}
+	a->ro.cancel = &main_interrupted;
+	main_catch_signals();
+	img *im = NULL;
+	render_stats rs;
+	char err[512];
+	main_staged st;
+	st.n = 0;
+	if (a->trace_path && main_open_trace(a, &st) != PN_EXIT_OK)
+		return PN_EXIT_OUTPUT;
+	int rc = render_image(s, &a->ro, &im, &rs, err, sizeof err);
+	int trace_err = main_close_trace(a);
+	if (prog.shown)
+		fputc('\n', stderr);
+	if (rc != PN_EXIT_OK)
+		fprintf(stderr, "penumbra: %s: %s\n", a->scene, err);
+	else if (trace_err)
+		fprintf(stderr, "penumbra: cannot write %s: %s\n", a->trace_path, strerror(trace_err));
+	if (rc != PN_EXIT_OK || trace_err) {
+		img_free(im);
+		return main_commit_outputs(&st, rc != PN_EXIT_OK ? rc : PN_EXIT_OUTPUT);
+	}
+	double tw = main_now();
+	rc = main_interrupted ? PN_EXIT_INTERRUPTED : main_stage_outputs(a, im, &st);
+	tw = main_now() - tw;
+	if (rc == PN_EXIT_OK)
+		rc = main_report(a, s, &rs, tparse, tw, t0, &st);
+	img_free(im);
+	return main_commit_outputs(&st, rc);
+}
+
+/* Parses, renders and writes; returns the exit code. */
 static int main_run(main_args *a)
 {
 	double t0 = main_now();
@@ -590,43 +640,7 @@ static int main_run(main_args *a)
 		scene_free(&s);
 		return rc;
 	}
-	main_progress prog = { .start = main_now(), .last = 0 };
-	bool show = a->progress == 1 || (a->progress < 0 && !a->quiet && isatty(2));
-	if (show) {
-		a->ro.progress = main_progress_update;
-		a->ro.progress_ctx = &prog;
-	}
-	a->ro.cancel = &main_interrupted;
-	main_catch_signals();
-	img *im = NULL;
-	render_stats rs;
-	char err[512];
-	if (a->trace_path && main_open_trace(a) != PN_EXIT_OK) {
-		scene_free(&s);
-		return PN_EXIT_OUTPUT;
-	}
-	rc = render_image(&s, &a->ro, &im, &rs, err, sizeof err);
-	if (a->ro.trace && fclose(a->ro.trace) != 0 && rc == PN_EXIT_OK) {
-		fprintf(stderr, "penumbra: cannot write %s: %s\n", a->trace_path, strerror(errno));
-		rc = PN_EXIT_OUTPUT;
-	}
-	a->ro.trace = NULL;
-	if (prog.shown)
-		fputc('\n', stderr);
-	if (rc != PN_EXIT_OK) {
-		fprintf(stderr, "penumbra: %s: %s\n", a->scene, err);
-		scene_free(&s);
-		return rc;
-	}
-	double tw = main_now();
-	main_staged st;
-	st.n = 0;
-	rc = main_interrupted ? PN_EXIT_INTERRUPTED : main_stage_outputs(a, im, &st);
-	tw = main_now() - tw;
-	if (rc == PN_EXIT_OK)
-		rc = main_report(a, &s, &rs, tparse, tw, t0, &st);
-	rc = main_commit_outputs(&st, rc);
-	img_free(im);
+	rc = main_render(a, &s, tparse, t0);
 	scene_free(&s);
 	return rc;
 }

@@ -159,6 +159,7 @@ no-value   | 2 | option requires an argument -- '"'W'"' | | ok.scn -W
 no-value-long | 2 | option '"'--output'"' requires an argument | | ok.scn --output
 stats-json | 5 | ^penumbra: cannot write afile/s.json: | | --stats-json afile/s.json ok.scn
 stats-dir  | 5 | ^penumbra: cannot write adir: Is a directory | | --stats-json adir ok.scn
+trace-out  | 5 | ^penumbra: cannot write afile/x.png: | | --trace-pixel 1,1 --trace-queries ../out/q.txt -o afile/x.png ok.scn
 out-dir    | 5 | ^penumbra: cannot write adir.png: Is a directory | | -o ../out/first.png -o adir.png ok.scn
 second-out | 5 | ^penumbra: cannot write afile/x.pfm: | | -o ../out/first.png -o afile/x.pfm ok.scn
 '
