@@ -304,6 +304,33 @@ static int main_option(int opt, const char *arg, main_args *a)
 	}
 }
 
+/* True when path names the file of status st (it exists and is that file). */
+static bool main_same_file(const char *path, const struct stat *st)
+{
+	struct stat sb;
+	return path && stat(path, &sb) == 0 && sb.st_dev == st->st_dev && sb.st_ino == st->st_ino;
+}
+
+/* Refuses an output that would overwrite the scene file (a swapped or
+ * repeated name on the command line); 0, or the usage exit code. */
+static int main_check_clobber(const main_args *a)
+{
+	struct stat sst;
+	if (stat(a->scene, &sst) != 0)
+		return 0;
+	const char *named[MAIN_MAX_OUTPUTS + 3] = { a->stats_json, a->trace_path, a->export_pov };
+	const char *opt[] = { "--stats-json", "--trace-queries", "--export-pov", "--output" };
+	for (int i = 0; i < a->noutputs; i++)
+		named[3 + i] = a->outputs[i];
+	for (int i = 0; i < 3 + a->noutputs; i++)
+		if (main_same_file(named[i], &sst)) {
+			char msg[64];
+			snprintf(msg, sizeof msg, "%s: '%%s' is the scene file", opt[i < 3 ? i : 3]);
+			return main_usage_error(msg, named[i]);
+		}
+	return 0;
+}
+
 /* Parses the command line (options and the scene in any order). */
 static int main_parse_args(int argc, char **argv, main_args *a)
 {
@@ -330,6 +357,8 @@ static int main_parse_args(int argc, char **argv, main_args *a)
 	if (optind + 1 < argc)
 		return main_usage_error("more than one scene file given ('%s' ...)", argv[optind + 1]);
 	a->scene = argv[optind];
+	if (main_check_clobber(a))
+		return PN_EXIT_USAGE;
 	if (!img_size_ok(a->ro.width, a->ro.height)) {
 		char size[64];
 		snprintf(size, sizeof size, "%dx%d", a->ro.width, a->ro.height);

@@ -59,6 +59,14 @@ tap_check "the message names the tile size and its range" grep -q '^penumbra: ti
 run 6 "more primary samples than 2^28, before the scene is read" --aa 16 -W 32768 -H 4096 "$T/undeclared.scn"
 tap_check "no file left by usage errors" test ! -e "$T/x.png" -a ! -e "$T/x.tga"
 
+# An output that names the scene file is refused before anything is written.
+cp "$scene" "$T/keep.scn"
+run 2 "--export-pov onto the scene file" --export-pov "$T/keep.scn" "$T/keep.scn"
+tap_check "the message names the option and the file" grep -q "^penumbra: --export-pov: '.*keep.scn' is the scene file$" "$T/err"
+run 2 "--stats-json onto the scene file by another name" -W 8 -H 8 --stats-json "$T/./keep.scn" "$T/keep.scn"
+run 2 "--trace-queries onto the scene file" -W 8 -H 8 --trace-pixel 1,1 --trace-queries "$T/keep.scn" "$T/keep.scn"
+tap_check "and the scene is left as it was" cmp -s "$scene" "$T/keep.scn"
+
 # Input and scene errors.
 run 4 "missing scene file" "$T/nope.scn"
 printf 'camera { location <0,1,-3> look_at <0,0,0> }\nbox { <0,0,0>, <1,1> }\n' >"$T/bad.scn"
