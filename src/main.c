@@ -37,6 +37,7 @@ typedef struct main_args {
 	const char *compare_with;  /* --compare: the second image (scene is the first) */
 	const char *diff_png, *channel, *mask;
 	double threshold;
+	bool threshold_given;
 	int progress; /* -1: when stderr is a terminal */
 	const char *stats_json;
 	const char *trace_path; /* --trace-queries */
@@ -295,6 +296,7 @@ static int main_option(int opt, const char *arg, main_args *a)
 		if (!main_real(arg, &v) || v < 0)
 			return main_usage_error("--threshold: '%s' is not a non-negative number", arg);
 		a->threshold = v;
+		a->threshold_given = true;
 		return 0;
 	case 'p': a->progress = 1; return 0;
 	case 'P': a->progress = 0; return 0;
@@ -331,6 +333,19 @@ static int main_check_clobber(const main_args *a)
 	return 0;
 }
 
+/* Refuses the options of --compare without it, and -o with it (which would
+ * write nothing): 0, or the usage exit code. */
+static int main_check_mode_options(const main_args *a)
+{
+	const char *cmp_only = a->diff_png ? "--diff-png" : a->mask ? "--mask" : a->channel ? "--channel"
+			     : a->threshold_given ? "--threshold" : NULL;
+	if (!a->compare && cmp_only)
+		return main_usage_error("%s works only with --compare", cmp_only);
+	if (a->compare && a->noutputs)
+		return main_usage_error("%s", "--output does nothing with --compare (a heat map is --diff-png FILE)");
+	return 0;
+}
+
 /* Parses the command line (options and the scene in any order). */
 static int main_parse_args(int argc, char **argv, main_args *a)
 {
@@ -345,6 +360,9 @@ static int main_parse_args(int argc, char **argv, main_args *a)
 		if (rc)
 			return rc;
 	}
+	int rc = main_check_mode_options(a);
+	if (rc)
+		return rc;
 	if (a->compare) {
 		if (argc - optind != 2)
 			return main_usage_error("%s", "--compare takes exactly two images");
@@ -365,7 +383,7 @@ static int main_parse_args(int argc, char **argv, main_args *a)
 		return main_usage_error("image size %s is beyond the limits (32768 per side, 2^27 pixels)", size);
 	}
 	char err[256];
-	int rc = render_check_opts(&a->ro, err, sizeof err);
+	rc = render_check_opts(&a->ro, err, sizeof err);
 	if (rc == PN_EXIT_USAGE)
 		return main_usage_error("%s", err);
 	if (rc != PN_EXIT_OK) {

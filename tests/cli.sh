@@ -146,6 +146,12 @@ tap_check "--compare with an all-white mask compares every pixel" grep -q '^pixe
 run 4 "--compare images of different sizes" --compare "$T/t1.exr" "$T/exact.exr"
 run 4 "--compare a missing image" --compare "$T/t1.exr" "$T/none.exr"
 run 2 "--compare with one image" --compare "$T/t1.exr"
+run 2 "--compare with -o, which would write nothing" --compare -o "$T/d.png" "$T/t1.exr" "$T/t1.exr"
+tap_check "the message points to --diff-png" grep -q '^penumbra: --output does nothing with --compare (a heat map is --diff-png FILE)$' "$T/err"
+run 2 "--threshold without --compare" --threshold 0.5 -W 8 -H 8 -o "$T/x.png" "$scene"
+tap_check "the message names --threshold" grep -q '^penumbra: --threshold works only with --compare$' "$T/err"
+run 2 "--mask without --compare" --mask "$T/white.png" -W 8 -H 8 -o "$T/x.png" "$scene"
+tap_check "no image after a usage error" [ ! -e "$T/x.png" ]
 run 2 "--diff-png of no known format, before comparing" --compare --diff-png "$T/diff.jpg" "$T/t1.exr" "$T/t1.exr"
 tap_check "the message names --diff-png" grep -q "^penumbra: --diff-png: '.*diff.jpg' has no known image extension" "$T/err"
 tap_check "and nothing was compared" [ ! -s "$T/out" ]
