@@ -695,8 +695,7 @@ static int implicit_comma(sdl_state *P, int tok, const SCN_STYPE *val, diag_loc 
 	s->unread_at = *at;
 	s->unread_text = L->tok_text;
 	s->unread_len = L->tok_len;
-	L->tok_text = NULL;
-	L->tok_len = 0;
+	L->implicit_next = tok; /* messages name it, not a comma that is not there */
 	at->last_line = at->first_line;
 	at->last_column = at->first_column;
 	return ',';
@@ -808,6 +807,8 @@ int scn_lex(SCN_STYPE *val, SCN_LTYPE *at, sdl_state *P)
 	L->last_text = L->tok_text;
 	L->last_len = L->tok_len;
 	L->last_word = tok == TK_UNSUPPORTED ? val->str : NULL;
+	L->last_implicit = tok == ',' ? L->implicit_next : 0;
+	L->implicit_next = 0;
 	return tok;
 }
 
@@ -1511,7 +1512,7 @@ static void token_words(lex_state *L, char *out, size_t n)
 {
 	int len = L->last_len > 40 ? 40 : (int)L->last_len;
 	const char *t = L->last_text ? L->last_text : "";
-	switch (L->last_tok) {
+	switch (L->last_implicit ? L->last_implicit : L->last_tok) {
 	case 0: snprintf(out, n, "end of file"); break;
 	case TK_END_DIRECTIVE: snprintf(out, n, "a directive"); break;
 	case TK_IDENT: snprintf(out, n, "identifier '%.*s'", len, t); break;

@@ -109,6 +109,8 @@ typedef struct lex_state {
 	const char *last_text;
 	size_t last_len;
 	const char *last_word;   /* keyword of an unsupported-keyword token */
+	int implicit_next;       /* the token after a comma read where it was left out */
+	int last_implicit;       /* last_tok is such a comma: the token after it, else 0 */
 	diag_loc dir_at;         /* the directive being carried out */
 	const char *dir_text;
 	size_t dir_len;
