@@ -346,7 +346,7 @@ sdl_obj *obj_mesh_triangle(sdl_state *P, sdl_obj *m, const sdl_value *args, cons
 	return m;
 }
 
-/* mesh { file "name" }: a model file, relative to the scene file. */
+/* mesh { file "name" }: a model file, relative to the file that names it. */
 sdl_obj *obj_mesh_file(sdl_state *P, const sdl_value *name, const diag_loc *name_at, const diag_loc *kw)
 {
 	const char *file;
