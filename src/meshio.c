@@ -1382,6 +1382,17 @@ static enum mesh_format format_by_content(const char *buf)
 	return MESH_UNKNOWN;
 }
 
+/* Makes each line end of a classic Mac OS text file (a '\r' not before a '\n')
+ * a '\n', so that comments and statements end there (OBJ and OFF only: a
+ * binary PLY body may hold any byte). */
+static void lone_cr_to_lf(char *buf, size_t len)
+{
+	const char *end = buf + len;
+	for (char *p = memchr(buf, '\r', len); p; p = memchr(p + 1, '\r', (size_t)(end - p - 1)))
+		if (p + 1 == end || p[1] != '\n')
+			*p = '\n';
+}
+
 /* Loads a mesh from bytes (see meshio.h). */
 int mesh_load_buffer(const char *name, char *buf, size_t len, mesh_data *out, char *err, size_t errlen)
 {
@@ -1396,6 +1407,8 @@ int mesh_load_buffer(const char *name, char *buf, size_t len, mesh_data *out, ch
 	enum mesh_format f = format_by_name(name);
 	if (f == MESH_UNKNOWN)
 		f = format_by_content(r.p);
+	if (f == MESH_OBJ || f == MESH_OFF)
+		lone_cr_to_lf(buf, len);
 	int e = f == MESH_OBJ ? obj_parse(&r) : f == MESH_OFF ? off_parse(&r) : f == MESH_PLY ? ply_parse(&r) :
 		rd_fail(&r, PN_EXIT_INPUT, "unknown mesh format (name it .obj, .off or .ply)");
 	if (!e && r.m->tri_nrm == NULL && r.m->nnrm) {

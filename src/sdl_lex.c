@@ -113,11 +113,22 @@ static size_t drop_bom(char *text, size_t len)
 	return len - 3;
 }
 
+/* Makes each line end of a classic Mac OS file (a '\r' not before a '\n') a
+ * '\n', as POV-Ray reads them, so comments and line numbers end there. */
+static void lone_cr_to_lf(char *text, size_t len)
+{
+	const char *end = text + len;
+	for (char *p = memchr(text, '\r', len); p; p = memchr(p + 1, '\r', (size_t)(end - p - 1)))
+		if (p + 1 == end || p[1] != '\n')
+			*p = '\n';
+}
+
 /* Registers a file with its text (taking both); NULL when out of memory. */
 static diag_file *add_file(sdl_state *P, const char *name, char *text, size_t len)
 {
 	lex_state *L = L_OF(P);
 	len = drop_bom(text, len);
+	lone_cr_to_lf(text, len);
 	diag_file *f = malloc(sizeof *f);
 	char *n = strdup(name);
 	if (!f || !n || !grow1((void **)&L->files, L->nfiles, &L->capfiles, sizeof *L->files)) {

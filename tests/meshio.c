@@ -349,6 +349,16 @@ static void test_formats(void)
 	int e = load_text("MODEL.OFF", off, strlen(off), &m, err, sizeof err);
 	tap_ok(e == 0 && m.ntri == 1, "extensions in any case");
 	mesh_data_free(&m);
+	const char *cr_obj = "# classic Mac OS line ends\rv 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r";
+	const char *cr_off = "OFF\r# a comment\r3 1 0\r0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r";
+	const char *cr[] = { cr_obj, cr_off };
+	for (int i = 0; i < 2; i++) {
+		e = load_text(i ? "cr.off" : "cr.obj", cr[i], strlen(cr[i]), &m, err, sizeof err);
+		if (e)
+			tap_diag("%s", err);
+		tap_ok(e == 0 && m.ntri == 1 && pos_is(&m, 2, 0, 1, 0), "%s: lines ended by CR alone", i ? "OFF" : "OBJ");
+		mesh_data_free(&m);
+	}
 	const char *names[] = { "bom.off", "bom.ply", "bom.obj", "bom.dat" };
 	for (int i = 0; i < 4; i++) {
 		const char *t = texts[i % 3];

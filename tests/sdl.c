@@ -22,6 +22,46 @@ static int parse(const char *text, scene *s)
 	return rc;
 }
 
+/* Parses text like parse() and keeps the first line of its messages in msg. */
+static int parse_msg(const char *text, scene *s, char *msg, int n)
+{
+	FILE *sink = tmpfile();
+	sdl_opts o = { NULL, 0, sink, true, 0, 0, 0 };
+	*s = (scene){ 0 };
+	int rc = sdl_load_buffer("test.scn", text, strlen(text), &o, s);
+	msg[0] = '\0';
+	if (sink) {
+		rewind(sink);
+		if (!fgets(msg, n, sink))
+			msg[0] = '\0';
+		fclose(sink);
+	}
+	msg[strcspn(msg, "\n")] = '\0';
+	return rc;
+}
+
+/* Line ends of Unix, Windows and classic Mac OS files end comments and count
+ * lines alike (POV-Ray reads all three). */
+static void test_line_ends(void)
+{
+	static const char *const ends[] = { "\n", "\r\n", "\r" };
+	for (int i = 0; i < 3; i++) {
+		char text[256], msg[256];
+		snprintf(text, sizeof text, "// a comment%ssphere { 0, 1 }%s%sbox { 0, 1 }%s", ends[i], ends[i], ends[i],
+			 ends[i]);
+		scene s;
+		int rc = parse_msg(text, &s, msg, sizeof msg);
+		tap_ok(rc == PN_EXIT_OK && s.nobjects == 2, "line ends %d: the comment ends at its line end (%zu objects)",
+		       i, s.nobjects);
+		scene_free(&s);
+		snprintf(text, sizeof text, "sphere { 0, 1 }%s%sbox { 0, Q }%s", ends[i], ends[i], ends[i]);
+		rc = parse_msg(text, &s, msg, sizeof msg);
+		tap_ok(rc == PN_EXIT_SCENE && strncmp(msg, "test.scn:3:10: error: undeclared identifier 'Q'", 47) == 0,
+		       "line ends %d: an error on line 3 is reported there (%s)", i, msg);
+		scene_free(&s);
+	}
+}
+
 /* The keyword tables are sorted, so that binary search finds every word. */
 static void test_tables(void)
 {
@@ -88,5 +128,6 @@ int main(void)
 	test_distance();
 	test_numbers();
 	test_bad_input();
+	test_line_ends();
 	return tap_done();
 }
