@@ -354,6 +354,15 @@ static v3 polygon_centroid(const v3 *p, size_t n, v3 nv)
 	return w != 0 ? v3_scale(c, 1 / w) : p[0];
 }
 
+/* True when the light's vertices and its area (Newell's normal nv) are finite. */
+static bool light_finite(const scene_light *l, v3 nv)
+{
+	bool ok = isfinite(v3_len(nv));
+	for (size_t i = 0; ok && i < l->nverts; i++)
+		ok = v3_finite(l->verts[i]);
+	return ok;
+}
+
 /* Builds a light, transformed by c->m. */
 static void build_light(sdl_state *P, const sdl_obj *o, const build_ctx *c)
 {
@@ -373,6 +382,10 @@ static void build_light(sdl_state *P, const sdl_obj *o, const build_ctx *c)
 	l->centre = xf_point(&c->m, l->centre);
 	l->axis1 = xf_dir(&c->m, l->axis1);
 	l->axis2 = xf_dir(&c->m, l->axis2);
+	if (!v3_finite(l->centre)) {
+		ERR(P, &o->at, "the transforms take this %s beyond the range of numbers", o->name);
+		return;
+	}
 	if (l->kind == SCENE_LIGHT_POINT) {
 		grow_bounds(&P->build, l->centre);
 		return;
@@ -389,6 +402,10 @@ static void build_light(sdl_state *P, const sdl_obj *o, const build_ctx *c)
 			l->verts[flip ? l->nverts - 1 - i : i] = xf_point(&c->m, o->light->verts[i]);
 	}
 	v3 nv = newell_of(l->verts, l->nverts);
+	if (!light_finite(l, nv)) {
+		ERR(P, &o->at, "the %s is too large: its area is beyond the range of numbers", o->name);
+		return;
+	}
 	l->normal = v3_norm(nv);
 	if (l->kind == SCENE_LIGHT_POLYGON)
 		l->centre = polygon_centroid(l->verts, l->nverts, nv);

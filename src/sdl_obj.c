@@ -245,6 +245,10 @@ static bool planar_polygon(sdl_state *P, v3 *pts, size_t n, const diag_loc *at, 
 	double len = v3_len(nv), size = 0;
 	for (size_t i = 1; i < n; i++)
 		size = fmax(size, v3_len(v3_sub(pts[i], pts[0])));
+	if (!isfinite(len) || !isfinite(size * size)) {
+		ERR(P, at, "the %s is too large: its area is beyond the range of numbers", what);
+		return false;
+	}
 	if (!(len > 1e-12 * size * size)) {
 		ERR(P, at, "the %s has no area", what);
 		return false;
