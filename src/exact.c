@@ -9,6 +9,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "convex.h"
 #include "lazyvis.h"
 #include "polygon.h"
 #include "rng.h"
@@ -41,6 +42,9 @@ struct exact_worker {
 	double scene_scale;
 	shaft sh;
 	lv_tree *tree;
+	cvx_set *cvx;        /* the scene's closed convex primitives, found on demand */
+	uint32_t umbra;      /* the primitive that hid all of L' from the pass's last split query */
+	bool last_hidden;    /* the pass's last query found all of L' hidden */
 	uint32_t *idx;       /* the points of the current pass */
 	size_t idx_cap;
 	v3 *buf;             /* fragment vertices in 3D, twice: before and after a clip */
@@ -75,7 +79,10 @@ exact_worker *exact_worker_new(const scene *s, const bvh *b, uint64_t seed)
 		w->scene_scale = 1;
 	shaft_init(&w->sh);
 	w->tree = lv_new();
-	if (!w->tree) {
+	w->cvx = cvx_new(s);
+	if (!w->tree || !w->cvx) {
+		lv_free(w->tree);
+		cvx_free(w->cvx);
 		free(w);
 		return NULL;
 	}
@@ -107,6 +114,7 @@ void exact_worker_free(exact_worker *w)
 		return;
 	shaft_free(&w->sh);
 	lv_free(w->tree);
+	cvx_free(w->cvx);
 	free(w->idx);
 	free(w->buf);
 	free(w);
@@ -124,6 +132,7 @@ void exact_stats_add(const exact_worker *w, exact_stats *acc)
 	acc->nodes_max = s->nodes_max > acc->nodes_max ? s->nodes_max : acc->nodes_max;
 	acc->queries += s->queries;
 	acc->segment_tests += s->segment_tests;
+	acc->convex_umbrae += s->convex_umbrae;
 	acc->fragments += s->fragments;
 	acc->peak_tree_bytes = s->peak_tree_bytes > acc->peak_tree_bytes ? s->peak_tree_bytes : acc->peak_tree_bytes;
 	acc->time_cull += s->time_cull;
@@ -210,6 +219,42 @@ static bool exact_blocked(void *ctx, v3 p, double u, double v, uint32_t *hint)
 	return shaft_segment_blocked(&w->sh, w->s, w->b, p, u, v, hint);
 }
 
+/* Remembers, after a query that found all of L' hidden only in pieces, the
+ * convex primitive (if any) that blocks the line to L''s centre, to try it
+ * on the next points first. Returns 0, -1 when out of memory. */
+static int exact_note_umbra(exact_worker *w, v3 p, const lv_pt *light, int n)
+{
+	lv_pt c = { 0, 0 };
+	for (int i = 0; i < n; i++)
+		c.u += light[i].u / n, c.v += light[i].v / n;
+	uint32_t hint = 0;
+	w->umbra = CVX_NONE;
+	if (!shaft_segment_blocked(&w->sh, w->s, w->b, p, c.u, c.v, &hint) || hint == 0)
+		return 0;
+	return cvx_of(w->cvx, hint - 1, &w->umbra);
+}
+
+/* Filters L' from point p through the pass's tree into r; *hidden when all
+ * of it is hidden. Right after a hidden point, the convex primitive that hid
+ * it is tried first: when it hides all of L' from p too, the tree is not
+ * walked (r->whole = -1). Returns 0, -1 when out of memory. */
+static int exact_query(exact_worker *w, v3 p, const lv_pt *light, lv_result *r)
+{
+	shaft *sh = &w->sh;
+	if (w->last_hidden && w->umbra != CVX_NONE &&
+	    cvx_hides(w->cvx, w->umbra, &sh->f, p, sh->light, sh->nlight, sh->scale)) {
+		w->st.convex_umbrae++;
+		*r = (lv_result){ NULL, NULL, 0, 0, -1 };
+		return 0;
+	}
+	if (lv_query(w->tree, p, r) != 0)
+		return -1;
+	w->last_hidden = r->nvisible == 0;
+	if (w->last_hidden && r->whole == 0)
+		return exact_note_umbra(w, p, light, sh->nlight);
+	return 0;
+}
+
 /* Queries every point of the pass and adds its irradiance to out. */
 static int exact_query_points(exact_worker *w, const shade_point *pts, shade_result *out,
 			      size_t first, double light_area, const uint32_t *idx)
@@ -221,7 +266,9 @@ static int exact_query_points(exact_worker *w, const shade_point *pts, shade_res
 	for (int i = 0; i < sh->nlight; i++)
 		lp[i] = (lv_pt){ sh->light[i].x, sh->light[i].y };
 	double larea = exact_area(lp, sh->nlight);
-	int rc = 0;
+	/* a first guess: the primitive that blocks the line from the first point to L''s centre */
+	int rc = sh->nsel > 0 || sh->ninner > 0 ? exact_note_umbra(w, sh->pts[0], lp, sh->nlight) : 0;
+	w->last_hidden = w->umbra != CVX_NONE;
 	bool trace = exact_traced(w, pts, idx, sh->npts);
 	w->trace_pass += trace;
 	for (size_t k = 0; k < sh->npts; k++) {
@@ -236,7 +283,7 @@ static int exact_query_points(exact_worker *w, const shade_point *pts, shade_res
 		double ef = exact_irradiance(w, lp, sh->nlight, p, ns, flat), e = ef, area = larea;
 		if (sh->nsel > 0 || sh->ninner > 0) {
 			lv_result r;
-			if (lv_query(w->tree, p, &r) != 0) {
+			if (exact_query(w, p, lp, &r) != 0) {
 				rc = -1;
 				break;
 			}

@@ -17,6 +17,7 @@ typedef struct exact_stats {
 	uint64_t queries, fragments;           /* point queries, visible fragments */
 	uint64_t inner_sum;                    /* occluders left out as inner, summed over (group, light) */
 	uint64_t segment_tests;                /* segment tests that decided uniform cells */
+	uint64_t convex_umbrae;                /* queries found hidden by one convex primitive, without the tree */
 	uint64_t peak_tree_bytes;              /* largest tree memory at once in this worker */
 	double time_cull, time_query;          /* seconds in culling and clipping, in queries */
 } exact_stats;

@@ -94,6 +94,11 @@ static v3 shaft_dir_to_world(const shaft_frame *f, v3 d)
 	return v3_add(v3_add(v3_scale(f->ex, d.x), v3_scale(f->ey, d.y)), v3_scale(f->ez, d.z));
 }
 
+v3 shaft_point_to_world(const shaft_frame *f, v3 p)
+{
+	return v3_add(f->origin, shaft_dir_to_world(f, p));
+}
+
 /* Sets the frame from L' (world, counter-clockwise around emit_n): origin at its centroid. */
 static void shaft_set_frame(shaft_frame *f, const v3 *lp, int n, v3 emit_n)
 {

@@ -125,5 +125,7 @@ bool shaft_segment_blocked(const shaft *sh, const scene *s, const bvh *b, v3 p, 
 v3 shaft_dir_to_frame(const shaft_frame *f, v3 d);
 /* A world-space point in frame coordinates. */
 v3 shaft_point_to_frame(const shaft_frame *f, v3 p);
+/* A frame point in world coordinates. */
+v3 shaft_point_to_world(const shaft_frame *f, v3 p);
 
 #endif

@@ -39,8 +39,9 @@ void stats_print(const stats_run *run, FILE *f)
 		fprintf(f, "  exact: %llu queries, %.2f visible fragments per query, peak tree memory %.2f MB per thread\n",
 			(unsigned long long)e->queries, stats_mean((double)e->fragments, (double)e->queries),
 			e->peak_tree_bytes / 1048576.0);
-		fprintf(f, "  exact: %.1f inner occluders per group left to %llu segment tests\n",
-			stats_mean((double)e->inner_sum, (double)e->groups), (unsigned long long)e->segment_tests);
+		fprintf(f, "  exact: %.1f inner occluders per group left to %llu segment tests; %llu queries hidden by one convex primitive\n",
+			stats_mean((double)e->inner_sum, (double)e->groups), (unsigned long long)e->segment_tests,
+			(unsigned long long)e->convex_umbrae);
 		fprintf(f, "  exact: culling and clipping %.3f s, queries %.3f s (summed over threads)\n", e->time_cull, e->time_query);
 	}
 	if (r->stoch.shadow_rays)
@@ -64,13 +65,13 @@ void stats_print_json(const stats_run *run, FILE *f)
 		(unsigned long long)r->tiles, (unsigned long long)r->groups, (unsigned long long)r->points);
 	fprintf(f, "  \"exact\": {\"groups\": %llu, \"occluders_mean\": %.3f, \"occluders_max\": %llu, \"nodes_mean\": %.3f, "
 		"\"nodes_max\": %llu, \"queries\": %llu, \"fragments_per_query\": %.4f, \"peak_tree_bytes\": %llu, "
-		"\"inner_mean\": %.3f, \"segment_tests\": %llu, \"time_cull\": %.6f, \"time_query\": %.6f},\n",
+		"\"inner_mean\": %.3f, \"segment_tests\": %llu, \"convex_umbrae\": %llu, \"time_cull\": %.6f, \"time_query\": %.6f},\n",
 		(unsigned long long)e->groups, stats_mean((double)e->occluders_sum, (double)e->groups),
 		(unsigned long long)e->occluders_max, stats_mean((double)e->nodes_sum, (double)e->groups),
 		(unsigned long long)e->nodes_max, (unsigned long long)e->queries,
 		stats_mean((double)e->fragments, (double)e->queries), (unsigned long long)e->peak_tree_bytes,
 		stats_mean((double)e->inner_sum, (double)e->groups), (unsigned long long)e->segment_tests,
-		e->time_cull, e->time_query);
+		(unsigned long long)e->convex_umbrae, e->time_cull, e->time_query);
 	fprintf(f, "  \"stochastic\": {\"shadow_rays\": %llu, \"occluded\": %llu, \"time_trace\": %.6f}\n}\n",
 		(unsigned long long)r->stoch.shadow_rays, (unsigned long long)r->stoch.occluded, r->stoch.time_trace);
 }
