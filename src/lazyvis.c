@@ -16,8 +16,9 @@
 #define LV_EPS_LEN 1e-10
 /* Fragments smaller than this fraction of L' are dropped. */
 #define LV_AREA_EPS 1e-14
-/* Between queries, a tree larger than this starts over (bounded memory). */
-#define LV_TREE_BUDGET ((size_t)96 << 20)
+/* Between queries, a tree larger than this starts over (bounded memory: with
+ * two threads all trees at once stay under the 20 MB of the exact-mode goal). */
+#define LV_TREE_BUDGET ((size_t)8 << 20)
 /* A single query that needs more than this fails as out of memory. */
 #define LV_TREE_LIMIT ((size_t)1 << 31)
 /* Fixed nodes: the shared VISIBLE and INVISIBLE leaves, then the root. */
