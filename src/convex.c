@@ -325,8 +325,7 @@ static int cvx_try_prim(cvx_set *c, const uint32_t *tris, size_t n, cvx_dedge *e
 	if (n < 4 || n > CVX_PRIM_MAX || !cvx_closed(s, tris, n, e))
 		return 0;
 	size_t u = cvx_vertex_ids(s, tris, n, ids);
-	const cvx_prim box = { 0, 0, 0, 0, 0, 0, s->pos[ids[0]], s->pos[ids[0]], { 0, 0, 0 } };
-	v3 lo = box.lo, hi = box.hi;
+	v3 lo = s->pos[ids[0]], hi = lo;
 	for (size_t k = 1; k < u; k++)
 		lo = v3_min(lo, s->pos[ids[k]]), hi = v3_max(hi, s->pos[ids[k]]);
 	if ((double)n * (double)u > CVX_WORK_MAX || !cvx_edges_convex(s, e, n, CVX_FLAT * v3_len(v3_sub(hi, lo))))
