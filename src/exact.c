@@ -43,6 +43,7 @@ struct exact_worker {
 	shaft sh;
 	lv_tree *tree;
 	cvx_set *cvx;        /* the scene's closed convex primitives, found on demand */
+	topo *own_topo;      /* the object analysis, when not shared with other workers */
 	uint32_t umbra;      /* the primitive that hid all of L' from the pass's last split query */
 	bool last_hidden;    /* the pass's last query found all of L' hidden */
 	uint32_t *idx;       /* the points of the current pass */
@@ -65,7 +66,7 @@ static double exact_now(void)
 }
 
 /* A per-thread worker over scene s and hierarchy b. */
-exact_worker *exact_worker_new(const scene *s, const bvh *b, uint64_t seed)
+exact_worker *exact_worker_new(const scene *s, const bvh *b, uint64_t seed, topo *shared)
 {
 	exact_worker *w = calloc(1, sizeof *w);
 	if (!w)
@@ -80,9 +81,12 @@ exact_worker *exact_worker_new(const scene *s, const bvh *b, uint64_t seed)
 	shaft_init(&w->sh);
 	w->tree = lv_new();
 	w->cvx = cvx_new(s);
-	if (!w->tree || !w->cvx) {
+	w->own_topo = shared ? NULL : topo_new(s);
+	w->sh.topo = shared ? shared : w->own_topo;
+	if (!w->tree || !w->cvx || !w->sh.topo) {
 		lv_free(w->tree);
 		cvx_free(w->cvx);
+		topo_free(w->own_topo);
 		free(w);
 		return NULL;
 	}
@@ -115,6 +119,7 @@ void exact_worker_free(exact_worker *w)
 	shaft_free(&w->sh);
 	lv_free(w->tree);
 	cvx_free(w->cvx);
+	topo_free(w->own_topo);
 	free(w->idx);
 	free(w->buf);
 	free(w);

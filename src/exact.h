@@ -8,6 +8,7 @@
 #include "bvh.h"
 #include "scene.h"
 #include "shade.h"
+#include "topo.h"
 
 /* Counters of one worker, summed over workers for --stats. */
 typedef struct exact_stats {
@@ -25,8 +26,10 @@ typedef struct exact_stats {
 typedef struct exact_worker exact_worker;
 
 /* A per-thread worker over scene s and its hierarchy b; seed drives the random
- * occluder choice (with the group id, so results do not depend on threads). */
-exact_worker *exact_worker_new(const scene *s, const bvh *b, uint64_t seed);
+ * occluder choice (with the group id, so results do not depend on threads).
+ * The workers of one render share the analysis of the objects, shared (or,
+ * when NULL, the worker makes its own). */
+exact_worker *exact_worker_new(const scene *s, const bvh *b, uint64_t seed, topo *shared);
 /* Makes the worker write to out one line per query of every pass that
  * serves primary sample number sample: light, pass, query index in the pass,
  * tree nodes and bytes after it, its time in microseconds, its fragments. */

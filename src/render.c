@@ -58,6 +58,7 @@ typedef struct render_ctx {
 	double scale; /* scene magnitude, for tolerances */
 	int tiles_x, tiles_y;
 	render_thread *th;
+	topo *topo; /* exact mode: the analysis of the objects, shared by the threads */
 	atomic_size_t done;
 } render_ctx;
 
@@ -474,10 +475,10 @@ static uint32_t render_trace_target(const render_opts *o)
 static int render_threads_new(render_ctx *c, int n)
 {
 	c->th = calloc((size_t)n, sizeof *c->th);
-	if (!c->th)
+	if (!c->th || (c->o->mode == RENDER_EXACT && !(c->topo = topo_new(c->s))))
 		return -1;
 	for (int i = 0; i < n; i++) {
-		if (c->o->mode == RENDER_EXACT && !(c->th[i].ex = exact_worker_new(c->s, c->b, c->o->seed)))
+		if (c->o->mode == RENDER_EXACT && !(c->th[i].ex = exact_worker_new(c->s, c->b, c->o->seed, c->topo)))
 			return -1;
 		if (c->th[i].ex && c->o->trace)
 			exact_worker_trace(c->th[i].ex, render_trace_target(c->o), c->o->trace);
@@ -503,6 +504,7 @@ static void render_threads_free(render_ctx *c, int n, render_stats *st)
 		free(t->pts), free(t->keys), free(t->sorted), free(t->res), free(t->acc);
 	}
 	free(c->th);
+	topo_free(c->topo);
 }
 
 /* Renders s into a new image *out. */

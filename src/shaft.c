@@ -37,18 +37,12 @@ void shaft_free(shaft *sh)
 	free(sh->hull);
 	free(sh->scratch);
 	free(sh->cand);
-	free(sh->obj_state);
-	free(sh->obj_lo);
-	free(sh->obj_hi);
-	free(sh->obj_box_first);
-	free(sh->obj_box_count);
 	free(sh->obj_seen);
-	free(sh->boxes);
 	free(sh->met);
-	free(sh->canon);
-	free(sh->adj);
 	free(sh->sel);
+	topo *t = sh->topo;
 	shaft_init(sh);
+	sh->topo = t;
 }
 
 /* Makes room for n elements of size sz in *arr of capacity *cap; false when out of memory. */
@@ -363,13 +357,13 @@ static bool shaft_clip_to_wedge(const shaft *sh, const v3 t[3], shaft_poly *o, i
 	return true;
 }
 
-/* The vertex of triangle u (frame coordinates) that is neither of the
- * canonical vertices a and b. */
+/* The vertex of triangle u (frame coordinates) at neither of the
+ * positions a and b (topo_corner ids). */
 static v3 shaft_apex(const shaft *sh, const scene *s, uint32_t u, uint32_t a, uint32_t b)
 {
 	const scene_tri *tr = &s->tris[u];
 	int k = 0;
-	while (k < 2 && (sh->canon[tr->v[k]] == a || sh->canon[tr->v[k]] == b))
+	while (k < 2 && (topo_corner(sh->topo, u, k) == a || topo_corner(sh->topo, u, k) == b))
 		k++;
 	return shaft_point_to_frame(&sh->f, s->pos[tr->v[k]]);
 }
@@ -378,13 +372,12 @@ static v3 shaft_apex(const shaft *sh, const scene *s, uint32_t u, uint32_t a, ui
  * that lie on a shared mesh edge the third vertex of the triangle across. */
 static void shaft_set_neighbours(const shaft *sh, const scene *s, uint32_t id, const int *lab, shaft_poly *o)
 {
-	const scene_tri *tr = &s->tris[id];
 	for (int i = 0; i < o->n; i++) {
 		int k = lab[i];
-		uint32_t u = k >= 0 ? sh->adj[3 * (size_t)id + (size_t)k] : SCENE_NONE;
+		uint32_t u = k >= 0 && sh->topo ? topo_across(sh->topo, id, k) : SCENE_NONE;
 		if (u == SCENE_NONE)
 			continue;
-		o->nb[i] = shaft_apex(sh, s, u, sh->canon[tr->v[k]], sh->canon[tr->v[(k + 1) % 3]]);
+		o->nb[i] = shaft_apex(sh, s, u, topo_corner(sh->topo, id, k), topo_corner(sh->topo, id, (k + 1) % 3));
 		o->nbmask |= 1u << i;
 	}
 }
@@ -400,505 +393,23 @@ static int shaft_local_planes(const shaft *sh, bvh_plane *local)
 	return sh->nplanes;
 }
 
-/* Object states, for dropping the back faces of closed objects. */
-enum shaft_obj_state {
-	SHAFT_OBJ_UNKNOWN,
-	SHAFT_OBJ_OPEN,    /* not a closed consistently wound surface, or too large */
-	SHAFT_OBJ_OUTWARD, /* closed, normals (by winding) pointing out */
-	SHAFT_OBJ_INWARD   /* closed, normals pointing in */
-};
-
-/* A vertex position with its index, for finding equal positions. */
-typedef struct shaft_vkey {
-	v3 p;
-	uint32_t i;
-} shaft_vkey;
-
-/* Orders vertex keys by position. */
-static int shaft_vkey_cmp(const void *pa, const void *pb)
-{
-	const shaft_vkey *a = pa, *b = pb;
-	for (int k = 0; k < 3; k++) {
-		double x = v3_at(a->p, k), y = v3_at(b->p, k);
-		if (x != y)
-			return x < y ? -1 : 1;
-	}
-	return 0;
-}
-
-/* Gives every vertex the id of the first vertex at the same position. */
-static int shaft_make_canon(shaft *sh, const scene *s)
-{
-	shaft_vkey *k = malloc((s->npos ? s->npos : 1) * sizeof *k);
-	sh->canon = malloc((s->npos ? s->npos : 1) * sizeof *sh->canon);
-	if (!k || !sh->canon) {
-		free(k);
-		return -1;
-	}
-	for (size_t i = 0; i < s->npos; i++)
-		k[i] = (shaft_vkey){ s->pos[i], (uint32_t)i };
-	qsort(k, s->npos, sizeof *k, shaft_vkey_cmp);
-	for (size_t i = 0, first = 0; i < s->npos; i++) {
-		if (i > 0 && shaft_vkey_cmp(&k[i], &k[i - 1]) != 0)
-			first = i;
-		sh->canon[k[i].i] = k[first].i;
-	}
-	free(k);
-	return 0;
-}
-
-/* Starts the object states for scene s. */
+/* Starts the per-pass marks of the objects of scene s. */
 static int shaft_objects_for(shaft *sh, const scene *s)
 {
 	if (sh->objs_of == s)
 		return 0;
-	free(sh->obj_state), free(sh->obj_lo), free(sh->obj_hi), free(sh->canon), free(sh->adj);
-	free(sh->obj_box_first), free(sh->obj_box_count), free(sh->obj_seen);
-	sh->obj_state = NULL, sh->obj_lo = sh->obj_hi = NULL, sh->canon = NULL, sh->adj = NULL;
-	sh->nboxes = 0;
-	size_t n = s->nobjects ? s->nobjects : 1;
-	sh->obj_state = calloc(n, 1);
-	sh->obj_lo = malloc(n * sizeof *sh->obj_lo);
-	sh->obj_hi = malloc(n * sizeof *sh->obj_hi);
-	sh->obj_box_first = calloc(n, sizeof *sh->obj_box_first);
-	sh->obj_box_count = calloc(n, sizeof *sh->obj_box_count);
-	sh->obj_seen = calloc(n, sizeof *sh->obj_seen);
-	sh->adj = malloc(3 * (s->ntris ? s->ntris : 1) * sizeof *sh->adj);
-	if (sh->adj)
-		for (size_t i = 0; i < 3 * s->ntris; i++)
-			sh->adj[i] = SCENE_NONE;
-	if (!sh->adj || !sh->obj_state || !sh->obj_lo || !sh->obj_hi || !sh->obj_box_first || !sh->obj_box_count ||
-	    !sh->obj_seen)
+	free(sh->obj_seen);
+	sh->obj_seen = calloc(s->nobjects ? s->nobjects : 1, sizeof *sh->obj_seen);
+	if (!sh->obj_seen)
 		return -1;
 	sh->objs_of = s;
 	return 0;
 }
 
-/* A directed edge of an object's triangle, for the closedness test and adjacency. */
-typedef struct shaft_dedge {
-	uint64_t key; /* from << 32 | to, canonical ids */
-	uint32_t tri; /* the triangle within its object */
-} shaft_dedge;
-
-/* Orders directed edges by key. */
-static int shaft_dedge_cmp(const void *pa, const void *pb)
+/* True when L' lies outside the bounds of analysed object ob (so outside it). */
+static bool shaft_light_outside(const shaft *sh, const topo_object *ob)
 {
-	uint64_t a = ((const shaft_dedge *)pa)->key, b = ((const shaft_dedge *)pb)->key;
-	return (a > b) - (a < b);
-}
-
-/* First position of key in the sorted edges (n when absent). */
-static size_t shaft_dedge_find(const shaft_dedge *e, size_t n, uint64_t key)
-{
-	size_t lo = 0, hi = n;
-	while (lo < hi) {
-		size_t mid = lo + (hi - lo) / 2;
-		if (e[mid].key < key)
-			lo = mid + 1;
-		else
-			hi = mid;
-	}
-	return lo < n && e[lo].key == key ? lo : n;
-}
-
-/* Records, for every directed edge of object ob used once whose reverse is
- * used once too, the triangle across it (when that one casts shadows). */
-static void shaft_link_edges(shaft *sh, const scene *s, const scene_object *ob, const shaft_dedge *e, size_t n)
-{
-	for (size_t i = 0; i < n; i++) {
-		if ((i > 0 && e[i - 1].key == e[i].key) || (i + 1 < n && e[i + 1].key == e[i].key))
-			continue;
-		uint64_t rev = (e[i].key << 32) | (e[i].key >> 32);
-		size_t r = shaft_dedge_find(e, n, rev);
-		if (r == n || (r + 1 < n && e[r + 1].key == rev))
-			continue;
-		uint32_t t = ob->first_tri + e[i].tri, u = ob->first_tri + e[r].tri;
-		if (s->tris[u].flags & SCENE_TRI_NO_SHADOW)
-			continue;
-		const scene_tri *tr = &s->tris[t];
-		for (int k = 0; k < 3; k++)
-			if (((uint64_t)sh->canon[tr->v[k]] << 32 | sh->canon[tr->v[(k + 1) % 3]]) == e[i].key)
-				sh->adj[3 * (size_t)t + (size_t)k] = u;
-	}
-}
-
-/* The root of x in the union-find forest. */
-static uint32_t shaft_uf_root(uint32_t *up, uint32_t x)
-{
-	while (up[x] != x)
-		x = up[x] = up[up[x]];
-	return x;
-}
-
-/* True when every directed edge is used as often as its reverse (the
- * triangles form closed surfaces), joining triangles that share an edge. */
-static bool shaft_edges_balanced(const shaft_dedge *e, size_t n, uint32_t *up)
-{
-	for (size_t i = 0, j; i < n; i = j) {
-		for (j = i + 1; j < n && e[j].key == e[i].key; j++)
-			;
-		uint64_t rev = (e[i].key << 32) | (e[i].key >> 32);
-		size_t r = shaft_dedge_find(e, n, rev), rj = r;
-		while (rj < n && e[rj].key == rev)
-			rj++;
-		if (rj - r != j - i)
-			return false;
-		for (size_t k = i; k < j; k++)
-			up[shaft_uf_root(up, e[k].tri)] = shaft_uf_root(up, e[r].tri);
-	}
-	return true;
-}
-
-/* The winding of a closed object: +1 when every connected surface encloses
- * positive volume (normals out), -1 when every one is negative, 0 when mixed. */
-static int shaft_winding(const scene *s, const scene_object *ob, uint32_t *up, v3 c)
-{
-	double *vol = calloc(ob->ntris, sizeof *vol);
-	if (!vol)
-		return 0;
-	for (uint32_t t = 0; t < ob->ntris; t++) {
-		const scene_tri *tr = &s->tris[ob->first_tri + t];
-		v3 a = v3_sub(s->pos[tr->v[0]], c), b = v3_sub(s->pos[tr->v[1]], c), d = v3_sub(s->pos[tr->v[2]], c);
-		vol[shaft_uf_root(up, t)] += v3_dot(a, v3_cross(b, d));
-	}
-	int pos = 0, neg = 0, flat = 0;
-	for (uint32_t t = 0; t < ob->ntris; t++)
-		if (up[t] == t)
-			pos |= vol[t] > 0, neg |= vol[t] < 0, flat |= !(vol[t] > 0) && !(vol[t] < 0);
-	free(vol);
-	return flat || (pos && neg) ? 0 : pos ? 1 : -1;
-}
-
-static int shaft_find_interior(shaft *sh, const scene *s, uint32_t o);
-
-/* Decides whether object o is closed, and which way its winding points. */
-static int shaft_classify_object(shaft *sh, const scene *s, uint32_t o)
-{
-	const scene_object *ob = &s->objects[o];
-	sh->obj_state[o] = SHAFT_OBJ_OPEN;
-	if (ob->ntris < 4 || ob->first_tri + (size_t)ob->ntris > s->ntris)
-		return 0;
-	if (!sh->canon && shaft_make_canon(sh, s) != 0)
-		return -1;
-	size_t ne = 3 * (size_t)ob->ntris;
-	shaft_dedge *e = malloc(ne * sizeof *e);
-	uint32_t *up = malloc(ob->ntris * sizeof *up);
-	if (!e || !up) {
-		free(e), free(up);
-		return -1;
-	}
-	v3 lo = v3_make(INFINITY, INFINITY, INFINITY), hi = v3_neg(lo);
-	for (uint32_t t = 0; t < ob->ntris; t++) {
-		const scene_tri *tr = &s->tris[ob->first_tri + t];
-		up[t] = t;
-		for (int k = 0; k < 3; k++) {
-			uint64_t a = sh->canon[tr->v[k]], b = sh->canon[tr->v[(k + 1) % 3]];
-			e[3 * (size_t)t + (size_t)k] = (shaft_dedge){ (a << 32) | b, t };
-			lo = v3_min(lo, s->pos[tr->v[k]]);
-			hi = v3_max(hi, s->pos[tr->v[k]]);
-		}
-	}
-	qsort(e, ne, sizeof *e, shaft_dedge_cmp);
-	shaft_link_edges(sh, s, ob, e, ne);
-	bool closed = shaft_edges_balanced(e, ne, up);
-	free(e);
-	sh->obj_lo[o] = lo, sh->obj_hi[o] = hi;
-	int w = closed ? shaft_winding(s, ob, up, v3_scale(v3_add(lo, hi), 0.5)) : 0;
-	free(up);
-	sh->obj_state[o] = w > 0 ? SHAFT_OBJ_OUTWARD : w < 0 ? SHAFT_OBJ_INWARD : SHAFT_OBJ_OPEN;
-	return sh->obj_state[o] == SHAFT_OBJ_OPEN ? 0 : shaft_find_interior(sh, s, o);
-}
-
-/* Cells of the interior grid along an object's longest side. */
-#define SHAFT_GRID 32
-/* Cell flags of the interior grid. */
-#define SHAFT_CELL_SURFACE 1u /* a triangle's bounds meet it */
-#define SHAFT_CELL_INSIDE 2u  /* one bit per ray axis: 2, 4, 8 */
-#define SHAFT_CELL_ALL 14u
-#define SHAFT_CELL_USED 16u
-/* Most interior boxes kept per object. */
-#define SHAFT_BOXES 32
-
-/* The interior grid of one object. */
-typedef struct shaft_grid {
-	v3 lo;
-	double cell;
-	int n[3];
-	uint8_t *flag;
-} shaft_grid;
-
-/* A crossing of a grid row (along one axis) by a triangle. */
-typedef struct shaft_cross {
-	uint32_t row;
-	int sign;
-	double t;
-} shaft_cross;
-
-/* Index of cell (i, j, k). */
-static size_t shaft_cell(const shaft_grid *g, int i, int j, int k)
-{
-	return ((size_t)k * (size_t)g->n[1] + (size_t)j) * (size_t)g->n[0] + (size_t)i;
-}
-
-/* The cell index along axis a holding coordinate x, clamped to the grid. */
-static int shaft_cell_at(const shaft_grid *g, int a, double x)
-{
-	double f = floor((x - v3_at(g->lo, a)) / g->cell);
-	return f < 0 ? 0 : f >= g->n[a] ? g->n[a] - 1 : (int)f;
-}
-
-/* Marks the cells that a triangle's bounds of object ob meet. */
-static void shaft_mark_surface(shaft_grid *g, const scene *s, const scene_object *ob)
-{
-	double pad = 1e-6 * g->cell;
-	for (uint32_t t = 0; t < ob->ntris; t++) {
-		const scene_tri *tr = &s->tris[ob->first_tri + t];
-		v3 a = s->pos[tr->v[0]], b = s->pos[tr->v[1]], c = s->pos[tr->v[2]];
-		v3 lo = v3_min(a, v3_min(b, c)), hi = v3_max(a, v3_max(b, c));
-		int r0[3], r1[3];
-		for (int k = 0; k < 3; k++) {
-			r0[k] = shaft_cell_at(g, k, v3_at(lo, k) - pad);
-			r1[k] = shaft_cell_at(g, k, v3_at(hi, k) + pad);
-		}
-		for (int z = r0[2]; z <= r1[2]; z++)
-			for (int y = r0[1]; y <= r1[1]; y++)
-				for (int x = r0[0]; x <= r1[0]; x++)
-					g->flag[shaft_cell(g, x, y, z)] |= SHAFT_CELL_SURFACE;
-	}
-}
-
-/* Orders crossings by row, then position. */
-static int shaft_cross_cmp(const void *pa, const void *pb)
-{
-	const shaft_cross *a = pa, *b = pb;
-	if (a->row != b->row)
-		return a->row < b->row ? -1 : 1;
-	return (a->t > b->t) - (a->t < b->t);
-}
-
-/* The 2D edge function of q against a -> b. */
-static double shaft_edge2(double au, double av, double bu, double bv, double qu, double qv)
-{
-	return (bu - au) * (qv - av) - (bv - av) * (qu - au);
-}
-
-/* Appends the crossings of the grid rows along axis a by one triangle. */
-static int shaft_row_crossings(const shaft_grid *g, v3 p0, v3 p1, v3 p2, int a, shaft_cross **cx,
-			       size_t *n, size_t *cap)
-{
-	int b = (a + 1) % 3, c = (a + 2) % 3;
-	double u[3] = { v3_at(p0, b), v3_at(p1, b), v3_at(p2, b) }, v[3] = { v3_at(p0, c), v3_at(p1, c), v3_at(p2, c) };
-	double w[3] = { v3_at(p0, a), v3_at(p1, a), v3_at(p2, a) };
-	double area = shaft_edge2(u[0], v[0], u[1], v[1], u[2], v[2]);
-	if (area == 0)
-		return 0;
-	int jb0 = shaft_cell_at(g, b, fmin(u[0], fmin(u[1], u[2]))), jb1 = shaft_cell_at(g, b, fmax(u[0], fmax(u[1], u[2])));
-	int jc0 = shaft_cell_at(g, c, fmin(v[0], fmin(v[1], v[2]))), jc1 = shaft_cell_at(g, c, fmax(v[0], fmax(v[1], v[2])));
-	for (int jc = jc0; jc <= jc1; jc++)
-		for (int jb = jb0; jb <= jb1; jb++) {
-			/* rows off the cell centres by odd fractions, away from grid-aligned vertices */
-			double qu = v3_at(g->lo, b) + (jb + 0.5137) * g->cell, qv = v3_at(g->lo, c) + (jc + 0.4711) * g->cell;
-			double e0 = shaft_edge2(u[1], v[1], u[2], v[2], qu, qv) / area;
-			double e1 = shaft_edge2(u[2], v[2], u[0], v[0], qu, qv) / area;
-			double e2 = 1 - e0 - e1;
-			if (!(e0 > 0 && e1 > 0 && e2 > 0))
-				continue;
-			if (!shaft_reserve((void **)cx, cap, *n + 1, sizeof **cx))
-				return -1;
-			(*cx)[(*n)++] = (shaft_cross){ (uint32_t)(jc * g->n[b] + jb), area > 0 ? 1 : -1,
-						       e0 * w[0] + e1 * w[1] + e2 * w[2] };
-		}
-	return 0;
-}
-
-/* Marks the cells whose winding number along rays in axis a is not zero. */
-static int shaft_mark_inside(shaft_grid *g, const scene *s, const scene_object *ob, int a)
-{
-	shaft_cross *cx = NULL;
-	size_t n = 0, cap = 0;
-	int b = (a + 1) % 3, c = (a + 2) % 3;
-	for (uint32_t t = 0; t < ob->ntris; t++) {
-		const scene_tri *tr = &s->tris[ob->first_tri + t];
-		if (shaft_row_crossings(g, s->pos[tr->v[0]], s->pos[tr->v[1]], s->pos[tr->v[2]], a, &cx, &n, &cap) != 0) {
-			free(cx);
-			return -1;
-		}
-	}
-	qsort(cx, n, sizeof *cx, shaft_cross_cmp);
-	for (size_t i = 0; i < n;) {
-		uint32_t row = cx[i].row;
-		int jb = (int)(row % (uint32_t)g->n[b]), jc = (int)(row / (uint32_t)g->n[b]), wind = 0;
-		for (int k = 0; k < g->n[a]; k++) {
-			double x = v3_at(g->lo, a) + (k + 0.5) * g->cell;
-			while (i < n && cx[i].row == row && cx[i].t < x)
-				wind += cx[i++].sign;
-			int idx[3];
-			idx[a] = k, idx[b] = jb, idx[c] = jc;
-			if (wind != 0)
-				g->flag[shaft_cell(g, idx[0], idx[1], idx[2])] |= (uint8_t)(SHAFT_CELL_INSIDE << a);
-		}
-		while (i < n && cx[i].row == row)
-			i++;
-	}
-	free(cx);
-	return 0;
-}
-
-/* Keeps the inside marks only on components of surface-free cells that agree
- * on all three axes in every cell and do not touch the grid's border. */
-static int shaft_settle_inside(shaft_grid *g)
-{
-	size_t total = (size_t)g->n[0] * (size_t)g->n[1] * (size_t)g->n[2];
-	uint32_t *stack = malloc(total * sizeof *stack), *comp = malloc(total * sizeof *comp);
-	uint8_t *seen = calloc(total, 1);
-	if (!stack || !comp || !seen) {
-		free(stack), free(comp), free(seen);
-		return -1;
-	}
-	for (size_t start = 0; start < total; start++) {
-		if (seen[start] || (g->flag[start] & SHAFT_CELL_SURFACE))
-			continue;
-		size_t ns = 0, nc = 0;
-		bool good = true;
-		stack[ns++] = (uint32_t)start;
-		seen[start] = 1;
-		while (ns > 0) {
-			uint32_t cidx = stack[--ns];
-			comp[nc++] = cidx;
-			int x = (int)(cidx % (uint32_t)g->n[0]), y = (int)(cidx / (uint32_t)g->n[0] % (uint32_t)g->n[1]);
-			int z = (int)(cidx / ((uint32_t)g->n[0] * (uint32_t)g->n[1]));
-			if ((g->flag[cidx] & SHAFT_CELL_ALL) != SHAFT_CELL_ALL || x == 0 || y == 0 || z == 0 ||
-			    x == g->n[0] - 1 || y == g->n[1] - 1 || z == g->n[2] - 1)
-				good = false;
-			int nb[6][3] = { { x - 1, y, z }, { x + 1, y, z }, { x, y - 1, z }, { x, y + 1, z }, { x, y, z - 1 }, { x, y, z + 1 } };
-			for (int k = 0; k < 6; k++) {
-				if (nb[k][0] < 0 || nb[k][1] < 0 || nb[k][2] < 0 || nb[k][0] >= g->n[0] || nb[k][1] >= g->n[1] ||
-				    nb[k][2] >= g->n[2])
-					continue;
-				size_t q = shaft_cell(g, nb[k][0], nb[k][1], nb[k][2]);
-				if (!seen[q] && !(g->flag[q] & SHAFT_CELL_SURFACE)) {
-					seen[q] = 1;
-					stack[ns++] = (uint32_t)q;
-				}
-			}
-		}
-		for (size_t k = 0; k < nc; k++)
-			g->flag[comp[k]] = good ? SHAFT_CELL_ALL : 0;
-	}
-	for (size_t k = 0; k < total; k++)
-		if (g->flag[k] & SHAFT_CELL_SURFACE)
-			g->flag[k] = SHAFT_CELL_SURFACE;
-	free(stack), free(comp), free(seen);
-	return 0;
-}
-
-/* True when cells [x0,x1] x [y0,y1] x [z0,z1] are all inside and unused. */
-static bool shaft_cells_free(const shaft_grid *g, int x0, int x1, int y0, int y1, int z0, int z1)
-{
-	for (int z = z0; z <= z1; z++)
-		for (int y = y0; y <= y1; y++)
-			for (int x = x0; x <= x1; x++)
-				if (g->flag[shaft_cell(g, x, y, z)] != SHAFT_CELL_ALL)
-					return false;
-	return true;
-}
-
-/* Merges inside cells greedily into boxes appended to sh->boxes. */
-static int shaft_merge_cells(shaft *sh, shaft_grid *g)
-{
-	for (int z = 0; z < g->n[2]; z++)
-		for (int y = 0; y < g->n[1]; y++)
-			for (int x = 0; x < g->n[0]; x++) {
-				if (g->flag[shaft_cell(g, x, y, z)] != SHAFT_CELL_ALL)
-					continue;
-				int x1 = x, y1 = y, z1 = z;
-				while (x1 + 1 < g->n[0] && shaft_cells_free(g, x1 + 1, x1 + 1, y, y, z, z))
-					x1++;
-				while (y1 + 1 < g->n[1] && shaft_cells_free(g, x, x1, y1 + 1, y1 + 1, z, z))
-					y1++;
-				while (z1 + 1 < g->n[2] && shaft_cells_free(g, x, x1, y, y1, z1 + 1, z1 + 1))
-					z1++;
-				for (int c = z; c <= z1; c++)
-					for (int b = y; b <= y1; b++)
-						for (int a = x; a <= x1; a++)
-							g->flag[shaft_cell(g, a, b, c)] |= SHAFT_CELL_USED;
-				if (!shaft_reserve((void **)&sh->boxes, &sh->box_cap, 2 * sh->nboxes + 2, sizeof *sh->boxes))
-					return -1;
-				double shrink = 1e-6 * g->cell;
-				v3 lo = v3_add(g->lo, v3_make(x * g->cell + shrink, y * g->cell + shrink, z * g->cell + shrink));
-				v3 hi = v3_add(g->lo, v3_make((x1 + 1) * g->cell - shrink, (y1 + 1) * g->cell - shrink,
-							      (z1 + 1) * g->cell - shrink));
-				sh->boxes[2 * sh->nboxes] = lo;
-				sh->boxes[2 * sh->nboxes + 1] = hi;
-				sh->nboxes++;
-			}
-	return 0;
-}
-
-/* Volume of box k. */
-static double shaft_box_volume(const shaft *sh, size_t k)
-{
-	v3 e = v3_sub(sh->boxes[2 * k + 1], sh->boxes[2 * k]);
-	return e.x * e.y * e.z;
-}
-
-/* Keeps the largest of the boxes from first on (at most SHAFT_BOXES, none
- * below a hundredth of the largest): few occluders that hide much. */
-static void shaft_keep_big_boxes(shaft *sh, size_t first)
-{
-	size_t n = sh->nboxes - first;
-	for (size_t i = 1; i < n; i++)
-		for (size_t j = first + i; j > first && shaft_box_volume(sh, j - 1) < shaft_box_volume(sh, j); j--) {
-			v3 a = sh->boxes[2 * j], b = sh->boxes[2 * j + 1];
-			sh->boxes[2 * j] = sh->boxes[2 * j - 2], sh->boxes[2 * j + 1] = sh->boxes[2 * j - 1];
-			sh->boxes[2 * j - 2] = a, sh->boxes[2 * j - 1] = b;
-		}
-	size_t keep = n < SHAFT_BOXES ? n : SHAFT_BOXES;
-	while (keep > 1 && shaft_box_volume(sh, first + keep - 1) < 0.01 * shaft_box_volume(sh, first))
-		keep--;
-	sh->nboxes = first + keep;
-}
-
-/* Finds boxes inside closed object o (lines through them cross its surface). */
-static int shaft_find_interior(shaft *sh, const scene *s, uint32_t o)
-{
-	const scene_object *ob = &s->objects[o];
-	v3 lo = sh->obj_lo[o], ext = v3_sub(sh->obj_hi[o], lo);
-	double big = v3_maxabs(ext);
-	sh->obj_box_first[o] = (uint32_t)sh->nboxes;
-	sh->obj_box_count[o] = 0;
-	if (!(big > 0) || ob->ntris < 8)
-		return 0;
-	shaft_grid g = { lo, big / SHAFT_GRID, { 1, 1, 1 }, NULL };
-	for (int a = 0; a < 3; a++) {
-		double cells = ceil(v3_at(ext, a) / g.cell);
-		g.n[a] = cells < 1 ? 1 : cells > SHAFT_GRID ? SHAFT_GRID : (int)cells;
-	}
-	if (g.n[0] < 3 || g.n[1] < 3 || g.n[2] < 3)
-		return 0;
-	g.flag = calloc((size_t)g.n[0] * (size_t)g.n[1] * (size_t)g.n[2], 1);
-	if (!g.flag)
-		return -1;
-	shaft_mark_surface(&g, s, ob);
-	int rc = 0;
-	for (int a = 0; a < 3 && rc == 0; a++)
-		rc = shaft_mark_inside(&g, s, ob, a);
-	if (rc == 0)
-		rc = shaft_settle_inside(&g);
-	size_t before = sh->nboxes;
-	if (rc == 0)
-		rc = shaft_merge_cells(sh, &g);
-	free(g.flag);
-	if (rc == 0)
-		shaft_keep_big_boxes(sh, before);
-	sh->obj_box_count[o] = (uint32_t)(sh->nboxes - before);
-	return rc;
-}
-
-/* True when L' lies outside the bounds of object o (so outside the object). */
-static bool shaft_light_outside(const shaft *sh, uint32_t o)
-{
-	v3 lo = sh->obj_lo[o], hi = sh->obj_hi[o];
+	v3 lo = ob->lo, hi = ob->hi;
 	return !(sh->light_lo.x <= hi.x && sh->light_hi.x >= lo.x && sh->light_lo.y <= hi.y &&
 		 sh->light_hi.y >= lo.y && sh->light_lo.z <= hi.z && sh->light_hi.z >= lo.z);
 }
@@ -909,17 +420,15 @@ static bool shaft_light_outside(const shaft *sh, uint32_t o)
 static int shaft_is_back_face(shaft *sh, const scene *s, uint32_t id, const v3 t[3])
 {
 	uint32_t o = s->tris[id].object;
-	if (o >= s->nobjects)
+	if (o >= s->nobjects || !sh->topo)
 		return 0;
-	if (sh->obj_state[o] == SHAFT_OBJ_UNKNOWN && shaft_classify_object(sh, s, o) != 0)
+	const topo_object *ob = topo_get(sh->topo, o);
+	if (!ob)
 		return -1;
-	int st = sh->obj_state[o];
-	if (st == SHAFT_OBJ_OPEN)
-		return 0;
-	if (!shaft_light_outside(sh, o))
+	if (ob->kind == TOPO_OPEN || !shaft_light_outside(sh, ob))
 		return 0;
 	v3 n = v3_cross(v3_sub(t[1], t[0]), v3_sub(t[2], t[0]));
-	if (st == SHAFT_OBJ_INWARD)
+	if (ob->kind == TOPO_INWARD)
 		n = v3_neg(n);
 	double tol = sh->tol * v3_len(n);
 	for (int i = 0; i < sh->nlight; i++)
@@ -1015,13 +524,13 @@ static int shaft_add_interiors(shaft *sh, const scene *s)
 	bvh_plane local[SHAFT_MAX_PLANES];
 	int nlocal = shaft_local_planes(sh, local);
 	for (size_t m = 0; m < sh->nmet; m++) {
-		uint32_t o = sh->met[m];
-		if (sh->obj_state[o] == SHAFT_OBJ_UNKNOWN && shaft_classify_object(sh, s, o) != 0)
+		const topo_object *ob = sh->topo ? topo_get(sh->topo, sh->met[m]) : NULL;
+		if (sh->topo && !ob)
 			return -1;
-		if (sh->obj_state[o] == SHAFT_OBJ_OPEN || !shaft_light_outside(sh, o))
+		if (!ob || ob->kind == TOPO_OPEN || !shaft_light_outside(sh, ob))
 			continue;
-		for (uint32_t b = 0; b < sh->obj_box_count[o]; b++) {
-			const v3 *box = sh->boxes + 2 * (size_t)(sh->obj_box_first[o] + b);
+		for (uint32_t b = 0; b < ob->nboxes; b++) {
+			const v3 *box = ob->boxes + 2 * (size_t)b;
 			v3 c[8], sec[12], t[12];
 			for (int i = 0; i < 8; i++)
 				c[i] = shaft_point_to_frame(&sh->f, v3_make(i & 1 ? box[1].x : box[0].x,

@@ -12,6 +12,7 @@
 #include "bvh.h"
 #include "scene.h"
 #include "shade.h"
+#include "topo.h"
 
 /* Most vertices of an occluder: a triangle clipped by two planes has at
  * most 5, a section of a box (6) clipped by two planes at most 8. */
@@ -69,26 +70,19 @@ typedef struct shaft {
 	uint32_t *cand;  /* candidates from the BVH */
 	size_t cand_cap;
 	v3 light_lo, light_hi; /* world bounds of L' */
-	/* what is known of the scene's objects, for dropping the back faces of
-	 * closed ones: computed on first need, for the scene objs_of */
-	const scene *objs_of;
-	uint8_t *obj_state;
-	v3 *obj_lo, *obj_hi;
-	uint32_t *obj_box_first, *obj_box_count; /* interior boxes of closed objects */
+	topo *topo;          /* what is known of the scene's objects (closed ones
+			      * drop their back faces and add interior boxes);
+			      * NULL: every object counts as open */
+	const scene *objs_of; /* the scene obj_seen was made for */
 	uint32_t *obj_seen;  /* the pass that last met each object */
 	uint32_t pass;
-	v3 *boxes;           /* lo, hi pairs */
-	size_t nboxes, box_cap;
 	uint32_t *met;       /* objects met by the current pass */
 	size_t nmet, met_cap;
-	uint32_t *canon; /* vertex ids equal exactly when positions are */
-	uint32_t *adj;   /* per scene triangle and edge k (v[k] -> v[k+1]): the one other
-			  * triangle of its object with that edge, or SCENE_NONE */
 } shaft;
 
-/* Initialises an empty shaft (no memory held yet). */
+/* Initialises an empty shaft (no memory held yet, no topo). */
 void shaft_init(shaft *sh);
-/* Frees the shaft's arrays. */
+/* Frees the shaft's arrays (not its topo). */
 void shaft_free(shaft *sh);
 
 /* Starts a pass for convex light part[0..n) emitting along unit emit_n (the

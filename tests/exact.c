@@ -168,7 +168,7 @@ static int shade(const scene *s, size_t li, v3 n, double d, shade_point *pts, si
 		 uint64_t seed, shade_result *out)
 {
 	bvh *b = bvh_build(s, 1);
-	exact_worker *w = b ? exact_worker_new(s, b, seed) : NULL;
+	exact_worker *w = b ? exact_worker_new(s, b, seed, NULL) : NULL;
 	int rc = w ? 0 : -1;
 	for (size_t first = 0; rc == 0 && first < np; first += gsize) {
 		shade_group g = { n, d, 7, first, first + gsize <= np ? gsize : np - first };
@@ -1086,7 +1086,7 @@ static void test_stats(void)
 	add_box(&s, v3_make(-0.3, -0.3, 1), v3_make(0.3, 0.3, 1.5));
 	size_t np = floor_grid(pts, -1, 1, -1, 1, 10, 10);
 	bvh *b = bvh_build(&s, 1);
-	exact_worker *w = exact_worker_new(&s, b, 1);
+	exact_worker *w = exact_worker_new(&s, b, 1, NULL);
 	shade_group g = { { 0, 0, 1 }, 0, 1, 0, np };
 	int rc = exact_shade_group(w, 0, &g, pts, out);
 	exact_stats st = { 0 };
