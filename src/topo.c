@@ -79,12 +79,6 @@ uint32_t topo_corner(const topo *t, uint32_t tri, int k)
 	return t->corner[3 * (size_t)tri + (size_t)k];
 }
 
-/* The key of directed edge k of triangle tri: its corners' position ids. */
-static uint64_t topo_edge_key(const topo *t, uint32_t tri, int k)
-{
-	return (uint64_t)topo_corner(t, tri, k) << 32 | topo_corner(t, tri, (k + 1) % 3);
-}
-
 /* A triangle corner's position, for finding equal positions. */
 typedef struct topo_ckey {
 	v3 p;
@@ -123,51 +117,41 @@ static int topo_number_corners(topo *t, const scene_object *ob)
 	return 0;
 }
 
-/* A directed edge of an object's triangle, for the closedness test and adjacency. */
+/* One use of an edge by a triangle of an object, for the closedness test
+ * and adjacency: the position ids of its ends, lower first, as one key. */
 typedef struct topo_dedge {
-	uint64_t key; /* from << 32 | to, canonical ids */
-	uint32_t tri; /* the triangle within its object */
+	uint64_t key;
+	uint32_t tri;  /* the triangle within its object */
+	uint8_t back;  /* the triangle runs the edge from the higher id to the lower */
+	uint8_t k;     /* the edge's index in the triangle */
 } topo_dedge;
 
-/* Orders directed edges by key. */
+/* Orders edge uses by key, forward uses first, then by triangle and edge. */
 static int topo_dedge_cmp(const void *pa, const void *pb)
 {
-	uint64_t a = ((const topo_dedge *)pa)->key, b = ((const topo_dedge *)pb)->key;
-	return (a > b) - (a < b);
+	const topo_dedge *a = pa, *b = pb;
+	if (a->key != b->key)
+		return a->key < b->key ? -1 : 1;
+	if (a->back != b->back)
+		return a->back - b->back;
+	if (a->tri != b->tri)
+		return a->tri < b->tri ? -1 : 1;
+	return a->k - b->k;
 }
 
-/* First position of key in the sorted edges (n when absent). */
-static size_t topo_dedge_find(const topo_dedge *e, size_t n, uint64_t key)
+/* The use of edge k of triangle i (within object ob). */
+static topo_dedge topo_edge_use(const topo *t, const scene_object *ob, uint32_t i, int k)
 {
-	size_t lo = 0, hi = n;
-	while (lo < hi) {
-		size_t mid = lo + (hi - lo) / 2;
-		if (e[mid].key < key)
-			lo = mid + 1;
-		else
-			hi = mid;
-	}
-	return lo < n && e[lo].key == key ? lo : n;
+	uint64_t a = topo_corner(t, ob->first_tri + i, k), b = topo_corner(t, ob->first_tri + i, (k + 1) % 3);
+	return (topo_dedge){ a < b ? a << 32 | b : b << 32 | a, i, a > b, (uint8_t)k };
 }
 
-/* Records, for every directed edge of object ob used once whose reverse is
- * used once too, the triangle across it (when that one casts shadows). */
-static void topo_link_edges(topo *tp, const scene_object *ob, const topo_dedge *e, size_t n)
+/* Links triangle e->tri across its edge e->k to f->tri, when f's casts shadows. */
+static void topo_link(topo *tp, const scene_object *ob, const topo_dedge *e, const topo_dedge *f)
 {
-	for (size_t i = 0; i < n; i++) {
-		if ((i > 0 && e[i - 1].key == e[i].key) || (i + 1 < n && e[i + 1].key == e[i].key))
-			continue;
-		uint64_t rev = (e[i].key << 32) | (e[i].key >> 32);
-		size_t r = topo_dedge_find(e, n, rev);
-		if (r == n || (r + 1 < n && e[r + 1].key == rev))
-			continue;
-		uint32_t t = ob->first_tri + e[i].tri, u = ob->first_tri + e[r].tri;
-		if (tp->s->tris[u].flags & SCENE_TRI_NO_SHADOW)
-			continue;
-		for (int k = 0; k < 3; k++)
-			if (topo_edge_key(tp, t, k) == e[i].key)
-				tp->adj[3 * (size_t)t + (size_t)k] = u;
-	}
+	uint32_t u = ob->first_tri + f->tri;
+	if (!(tp->s->tris[u].flags & SCENE_TRI_NO_SHADOW))
+		tp->adj[3 * ((size_t)ob->first_tri + e->tri) + e->k] = u;
 }
 
 /* The root of x in the union-find forest. */
@@ -178,23 +162,26 @@ static uint32_t topo_uf_root(uint32_t *up, uint32_t x)
 	return x;
 }
 
-/* True when every directed edge is used as often as its reverse (the
- * triangles form closed surfaces), joining triangles that share an edge. */
-static bool topo_edges_balanced(const topo_dedge *e, size_t n, uint32_t *up)
+/* Over the sorted edge uses e[0..n) of object ob: links the two triangles
+ * of every edge used once each way, joins the triangles that share an edge
+ * (up), and tells whether every edge is used as often one way as the other
+ * (the triangles form closed surfaces). */
+static bool topo_link_edges(topo *tp, const scene_object *ob, const topo_dedge *e, size_t n, uint32_t *up)
 {
+	bool balanced = true;
 	for (size_t i = 0, j; i < n; i = j) {
-		for (j = i + 1; j < n && e[j].key == e[i].key; j++)
-			;
-		uint64_t rev = (e[i].key << 32) | (e[i].key >> 32);
-		size_t r = topo_dedge_find(e, n, rev), rj = r;
-		while (rj < n && e[rj].key == rev)
-			rj++;
-		if (rj - r != j - i)
-			return false;
-		for (size_t k = i; k < j; k++)
-			up[topo_uf_root(up, e[k].tri)] = topo_uf_root(up, e[r].tri);
+		size_t fwd = 0;
+		for (j = i; j < n && e[j].key == e[i].key; j++)
+			fwd += !e[j].back;
+		if (j - i == 2 && fwd == 1) {
+			topo_link(tp, ob, &e[i], &e[i + 1]);
+			topo_link(tp, ob, &e[i + 1], &e[i]);
+		}
+		balanced &= 2 * fwd == j - i;
+		for (size_t k = i + 1; k < j; k++)
+			up[topo_uf_root(up, e[k].tri)] = topo_uf_root(up, e[i].tri);
 	}
-	return true;
+	return balanced;
 }
 
 /* The winding of a closed object: +1 when every connected surface encloses
@@ -247,14 +234,13 @@ static int topo_analyse(topo *t, const scene_object *ob, topo_object *res)
 		const scene_tri *tr = &s->tris[ob->first_tri + i];
 		up[i] = i;
 		for (int k = 0; k < 3; k++) {
-			e[3 * (size_t)i + (size_t)k] = (topo_dedge){ topo_edge_key(t, ob->first_tri + i, k), i };
+			e[3 * (size_t)i + (size_t)k] = topo_edge_use(t, ob, i, k);
 			lo = v3_min(lo, s->pos[tr->v[k]]);
 			hi = v3_max(hi, s->pos[tr->v[k]]);
 		}
 	}
 	qsort(e, ne, sizeof *e, topo_dedge_cmp);
-	topo_link_edges(t, ob, e, ne);
-	bool closed = topo_edges_balanced(e, ne, up);
+	bool closed = topo_link_edges(t, ob, e, ne, up);
 	free(e);
 	res->lo = lo, res->hi = hi;
 	int w = closed ? topo_winding(s, ob, up, v3_scale(v3_add(lo, hi), 0.5)) : 0;
