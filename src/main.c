@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -348,6 +349,19 @@ static int main_check_mode_options(const main_args *a)
 	return 0;
 }
 
+/* True when some image the run writes has extension ext (no -o: SCENE.png). */
+static bool main_writes(const main_args *a, const char *ext)
+{
+	if (a->noutputs == 0)
+		return strcmp(ext, ".png") == 0;
+	for (int i = 0; i < a->noutputs; i++) {
+		const char *dot = strrchr(a->outputs[i], '.');
+		if (dot && strcasecmp(dot, ext) == 0)
+			return true;
+	}
+	return false;
+}
+
 /* Warns about options that the run asked for will not use (scripts may pass
  * them whatever the mode, so they are not usage errors). */
 static void main_warn_unused(const main_args *a)
@@ -360,6 +374,10 @@ static void main_warn_unused(const main_args *a)
 				opts[i], a->mode_name);
 	if (a->pov_samples && !a->export_pov)
 		fputs("penumbra: warning: --pov-samples applies only to --export-pov; ignored\n", stderr);
+	if (render && a->wo.half && !main_writes(a, ".exr"))
+		fputs("penumbra: warning: --half applies only to EXR output; ignored\n", stderr);
+	if (render && a->wo.exposure != 0 && !main_writes(a, ".png"))
+		fputs("penumbra: warning: --exposure applies only to 8-bit PNG output; ignored\n", stderr);
 	if (render && a->trace_path && a->ro.mode != RENDER_EXACT)
 		fprintf(stderr, "penumbra: warning: --trace-queries follows the trees of --mode exact; in %s mode %s "
 			"holds no query\n", a->mode_name, a->trace_path);

@@ -122,6 +122,14 @@ tap_check "--estimator in unshadowed mode: a warning" \
 	warned "--estimator applies only to --mode stochastic; ignored in unshadowed mode"
 run 0 "--pov-samples without --export-pov" -W 8 -H 8 --no-progress --pov-samples 4 -o "$T/w.png" "$scene"
 tap_check "--pov-samples without --export-pov: a warning" warned "--pov-samples applies only to --export-pov; ignored"
+run 0 "--half with PNG output" -W 8 -H 8 --no-progress --half -o "$T/w.png" "$scene"
+tap_check "--half with only PNG output: a warning" warned "--half applies only to EXR output; ignored"
+run 0 "--exposure with EXR output" -W 8 -H 8 --no-progress --exposure 1 -o "$T/w.exr" "$scene"
+tap_check "--exposure with only EXR output: a warning" \
+	warned "--exposure applies only to 8-bit PNG output; ignored"
+run 0 "--half and --exposure where they apply" -W 8 -H 8 --no-progress --half --exposure -1 -o "$T/w.EXR" \
+	-o "$T/w.png" "$scene"
+tap_check "--half and --exposure with EXR and PNG outputs: no warning" [ ! -s "$T/err" ]
 run 0 "--trace-queries in stochastic mode" -W 8 -H 8 --no-progress -m stochastic --trace-pixel 1,1 \
 	--trace-queries "$T/q.txt" -o "$T/w.png" "$scene"
 tap_check "--trace-queries in stochastic mode: a warning" \
