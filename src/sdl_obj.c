@@ -739,6 +739,21 @@ done:
 	return o;
 }
 
+/* light_source { centre ... } with no colour: one error, unless one was
+ * already reported within the light (a broken modifier). */
+sdl_obj *obj_light_uncoloured(sdl_state *P, const diag_loc *centre_at, obj_mods *mods)
+{
+	const diag_loc *e = &P->diag.last_error;
+	bool inside = e->src && e->src->file == centre_at->src->file &&
+		      (e->first_line > centre_at->first_line ||
+		       (e->first_line == centre_at->first_line && e->first_column >= centre_at->first_column));
+	if (!inside)
+		ERR(P, centre_at, "a light_source needs a colour after its position, as in "
+			"light_source { <0, 10, 0> color rgb <1, 1, 1> }");
+	obj_mods_free(mods);
+	return NULL;
+}
+
 /* Reverses the order of n points: a polygon_light emits on the side from which
  * its vertices, as written, are seen counter-clockwise in POV-Ray's left-handed
  * images, which is the side Newell's normal of the reversed order points to. */

@@ -145,6 +145,8 @@ sdl_obj *obj_finish(struct sdl_state *P, sdl_obj *o, obj_mods *mods);
 /* light_source { centre, colour ... } (point or area light, by the modifiers). */
 sdl_obj *obj_light(struct sdl_state *P, const sdl_value *centre, const diag_loc *centre_at,
 		   const sdl_value *colour, const diag_loc *colour_at, obj_mods *mods, const diag_loc *kw);
+/* light_source { centre ... } without its colour: reported, and no light. */
+sdl_obj *obj_light_uncoloured(struct sdl_state *P, const diag_loc *centre_at, obj_mods *mods);
 /* polygon_light { v1, v2, ... colour ... }. */
 sdl_obj *obj_polygon_light(struct sdl_state *P, const sdl_value *first, const diag_loc *first_at,
 			   obj_list *rest, const sdl_value *colour, const diag_loc *colour_at,

@@ -167,6 +167,8 @@ u-quote    | 3 | =u-quote.scn:2:10: error: undeclared identifier '"'"'colors'"'"
 u-declare  | 3 | =u-declare.scn:2:17: error: unexpected number 0.5; expected '"'"'='"'"' | | u-declare.scn
 u-if       | 3 | =u-if.scn:5:5: error: unexpected identifier '"'"'Detail'"'"'; expected '"'"'('"'"' | | u-if.scn
 u-mesh2    | 3 | =u-mesh2.scn:5:20: error: vertex_vectors announces 4 items but lists 3 | | u-mesh2.scn
+u-light    | 3 | =u-light.scn:3:16: error: a light_source needs a colour after its position, as in light_source { <0, 10, 0> color rgb <1, 1, 1> } | | u-light.scn
+u-light2   | 3 | =u-light2.scn:3:16: error: a light_source needs a colour after its position, as in light_source { <0, 10, 0> color rgb <1, 1, 1> } | | u-light2.scn
 # Model files
 missing    | 4 | ^missing.scn:2:13: error: cannot load the model: missing.obj: cannot open: No such file or directory | | missing.scn
 obj-range  | 4 | ^range.scn:2:13: error: cannot load the model: range.obj:5: vertex index 9 out of range (3 defined so far) | | range.scn
