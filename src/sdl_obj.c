@@ -157,8 +157,7 @@ static bool flat_shape(sdl_state *P, sdl_obj *o, const sdl_value *a, const diag_
 			ERR(P, &at[0], "the normal of the plane is zero");
 			return false;
 		}
-		o->r[0] /= len;
-		o->p[0] = v3_scale(o->p[0], 1 / len);
+		o->p[0] = v3_scale(o->p[0], 1 / len); /* the distance is along the unit normal, as in POV-Ray */
 		return true;
 	}
 	if (!arg_v3(P, a, at, 0, "the centre of the disc", &o->p[0])
