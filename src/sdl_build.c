@@ -657,7 +657,8 @@ void build_camera(sdl_state *P, scene_camera *c, const diag_loc *at)
 /* background { colour }. */
 void build_background(sdl_state *P, const sdl_value *v, const diag_loc *at)
 {
-	val_to_rgb(P, v, at, "the background", P->scene->background);
+	if (val_opaque(P, v, at, "the background"))
+		val_to_rgb(P, v, at, "the background", P->scene->background);
 }
 
 /* global_settings { assumed_gamma G }. */

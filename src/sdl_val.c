@@ -161,6 +161,24 @@ static bool numeric(const sdl_value *v)
 	return v->type == VAL_FLOAT || v->type == VAL_VECTOR || v->type == VAL_COLOUR;
 }
 
+/* POV-Ray's filter (i = 3) or transmit (i = 4) of an operand of colour
+ * arithmetic: a float's value (promoted to all five components), a colour's
+ * own, and 0 for a vector. */
+static double ft_part(const sdl_value *v, int i)
+{
+	return v->type == VAL_FLOAT ? v->u.v[0] : v->type == VAL_COLOUR ? v->u.v[i] : 0;
+}
+
+/* The filter and transmit of the colour r = a op b, as POV-Ray computes them
+ * (a quotient by 0 keeps the dividend: only 0 / 0 reaches it in practice). */
+static void ft_arith(sdl_value *r, int op, const sdl_value *a, const sdl_value *b)
+{
+	for (int i = 3; i < 5; i++) {
+		double x = ft_part(a, i), y = ft_part(b, i);
+		r->u.v[i] = op == '+' ? x + y : op == '-' ? x - y : op == '*' ? x * y : y != 0 ? x / y : x;
+	}
+}
+
 /* Arithmetic a op b, component-wise, with float promotion. */
 static sdl_value arith(sdl_state *P, int op, const sdl_value *a, const sdl_value *b, const diag_loc *at)
 {
@@ -181,6 +199,8 @@ static sdl_value arith(sdl_state *P, int op, const sdl_value *a, const sdl_value
 		}
 		r.u.v[i] = op == '+' ? x + y : op == '-' ? x - y : op == '*' ? x * y : x / y;
 	}
+	if (r.type == VAL_COLOUR)
+		ft_arith(&r, op, a, b);
 	return checked(P, r, at, "the result");
 }
 
@@ -234,7 +254,7 @@ sdl_value val_unary(sdl_state *P, int op, const sdl_value *a, const diag_loc *at
 		return val_num(a->u.v[0] == 0);
 	sdl_value r = *a;
 	if (op == '-')
-		for (int i = 0; i < r.n; i++)
+		for (int i = 0; i < (r.type == VAL_COLOUR ? 5 : r.n); i++)
 			r.u.v[i] = -r.u.v[i];
 	return r;
 }
@@ -413,10 +433,28 @@ sdl_value val_rgb(sdl_state *P, const sdl_value *a, const diag_loc *at)
 	return val_error();
 }
 
-/* color X: the same as rgb X, also accepting a colour. */
+/* color X: the same as rgb X, also accepting a colour, but for a float,
+ * which sets all five components of a POV-Ray colour, filter and transmit too. */
 sdl_value val_colour(sdl_state *P, const sdl_value *a, const diag_loc *at)
 {
-	return val_rgb(P, a, at);
+	sdl_value r = val_rgb(P, a, at);
+	if (a->type == VAL_FLOAT)
+		r.u.v[3] = r.u.v[4] = a->u.v[0];
+	return r;
+}
+
+/* True when v is not a colour with a filter or transmit (which only 'color F'
+ * and arithmetic with floats give); else reports that penumbra has neither. */
+bool val_opaque(sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what)
+{
+	if (v->type != VAL_COLOUR || (v->u.v[3] == 0 && v->u.v[4] == 0))
+		return true;
+	char grey[64] = "";
+	if (v->u.v[0] == v->u.v[1] && v->u.v[1] == v->u.v[2])
+		snprintf(grey, sizeof grey, "; write rgb %g for an opaque grey", v->u.v[0]);
+	ERR(P, at, "the colour of %s has filter %g and transmit %g, which penumbra does not support (a float gives "
+	    "all five components of a POV-Ray colour, as in 'color 0.5')%s", what, v->u.v[3], v->u.v[4], grey);
+	return false;
 }
 
 /* color red R green G blue B: sets component i of base. */
@@ -744,7 +782,7 @@ sdl_tex val_pigment(sdl_state *P, const sdl_value *v, const diag_loc *at)
 		wrong_type(P, v, at, "a colour or a pigment", "the pigment");
 		return t;
 	}
-	if (v->type == VAL_ERROR || !val_to_rgb(P, v, at, "the pigment", t.pigment))
+	if (v->type == VAL_ERROR || !val_opaque(P, v, at, "the pigment") || !val_to_rgb(P, v, at, "the pigment", t.pigment))
 		return t;
 	t.given = TEX_PIGMENT;
 	return t;

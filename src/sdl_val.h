@@ -22,7 +22,7 @@ typedef enum val_type {
 	VAL_ERROR,     /* the result of an error already reported: accepted silently */
 	VAL_FLOAT,
 	VAL_VECTOR,    /* 2 to 5 components */
-	VAL_COLOUR,    /* red, green, blue */
+	VAL_COLOUR,    /* red, green, blue (n = 3), then POV-Ray's filter and transmit in u.v[3], u.v[4] */
 	VAL_STRING,
 	VAL_OBJECT,    /* a declared object, by its identifier */
 	VAL_PIGMENT,
@@ -150,6 +150,8 @@ bool val_to_float(struct sdl_state *P, const sdl_value *v, const diag_loc *at, c
 bool val_to_int(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, long lo, long hi, long *out);
 bool val_to_v3(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, v3 *out);
 bool val_to_rgb(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, float out[3]);
+/* True unless v is a colour with a filter or transmit, which is reported. */
+bool val_opaque(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what);
 bool val_to_string(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, const char **out);
 /* True when v is a nonzero float (the truth of a condition). */
 bool val_truth(struct sdl_state *P, const sdl_value *v, const diag_loc *at, bool *out);
