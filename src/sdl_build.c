@@ -661,7 +661,7 @@ void build_background(sdl_state *P, const sdl_value *v, const diag_loc *at)
 		val_to_rgb(P, v, at, "the background", P->scene->background);
 }
 
-/* global_settings { assumed_gamma G }. */
+/* global_settings { assumed_gamma G }: 1, the only gamma of penumbra's linear colours. */
 void build_assumed_gamma(sdl_state *P, const sdl_value *v, const diag_loc *at)
 {
 	double g;
@@ -669,6 +669,11 @@ void build_assumed_gamma(sdl_state *P, const sdl_value *v, const diag_loc *at)
 		return;
 	if (!(g > 0)) {
 		ERR(P, at, "assumed_gamma must be > 0, got %g", g);
+		return;
+	}
+	if (g != 1) {
+		ERR(P, at, "assumed_gamma %g is not supported: penumbra's colours are linear, as with assumed_gamma 1 "
+		    "(POV-Ray 3.7 takes this scene's colours as gamma %g values)", g, g);
 		return;
 	}
 	P->scene->assumed_gamma = g;

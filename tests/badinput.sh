@@ -170,6 +170,7 @@ u-mesh2    | 3 | =u-mesh2.scn:5:20: error: vertex_vectors announces 4 items but 
 u-light    | 3 | =u-light.scn:3:16: error: a light_source needs a colour after its position, as in light_source { <0, 10, 0> color rgb <1, 1, 1> } | | u-light.scn
 u-light2   | 3 | =u-light2.scn:3:16: error: a light_source needs a colour after its position, as in light_source { <0, 10, 0> color rgb <1, 1, 1> } | | u-light2.scn
 u-grey     | 3 | =u-grey.scn:4:24: error: the colour of the pigment has filter 0.5 and transmit 0.5, which penumbra does not support (a float gives all five components of a POV-Ray colour, as in '"'"'color 0.5'"'"'); write rgb 0.5 for an opaque grey | | u-grey.scn
+u-gamma    | 3 | =u-gamma.scn:2:33: error: assumed_gamma 2.2 is not supported: penumbra'"'"'s colours are linear, as with assumed_gamma 1 (POV-Ray 3.7 takes this scene'"'"'s colours as gamma 2.2 values) | | u-gamma.scn
 # Model files
 missing    | 4 | ^missing.scn:2:13: error: cannot load the model: missing.obj: cannot open: No such file or directory | | missing.scn
 obj-range  | 4 | ^range.scn:2:13: error: cannot load the model: range.obj:5: vertex index 9 out of range (3 defined so far) | | range.scn
