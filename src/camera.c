@@ -1,7 +1,8 @@
 /* camera.c: POV-Ray 3.7's perspective camera. The scene's vectors are combined
  * in POV-Ray's fixed order (right, direction, angle, up, sky, location, then
  * look_at, then the camera's transformations), except that right, unless the
- * scene gives it, takes the image's aspect: |right| = |up| * width / height. */
+ * scene gives it, takes the image's aspect: |right| = width / height, which is
+ * POV-Ray's default 1.33 at 4:3 whatever the length of up. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -132,10 +133,7 @@ int cam_init(cam *c, const scene_camera *sc, int width, int height, char *err, s
 	c->up = sc->up;
 	c->right = sc->right;
 	if (!(sc->given & SCENE_CAM_RIGHT))
-		c->right = v3_scale(v3_norm(sc->right), v3_len(sc->up) * width / height);
-	if (!cam_len_ok(c->right))
-		return cam_fail(err, errlen, "camera up and the image's aspect give a right vector beyond the "
-				"range of numbers");
+		c->right = v3_scale(v3_norm(sc->right), (double)width / height);
 	c->dir = sc->direction;
 	if (sc->given & SCENE_CAM_ANGLE)
 		c->dir = v3_scale(v3_norm(c->dir), v3_len(c->right) / (2 * tan(sc->angle * CAM_DEG / 2)));

@@ -53,7 +53,8 @@ static void check_default(void)
 	sc.up = v3_make(0, 2, 0);
 	sc.given = SCENE_CAM_UP;
 	cam_init(&c, &sc, 300, 100, err, sizeof err);
-	check_v3(c.right, v3_make(6, 0, 0), 1e-15, "up 2y without right: right = |up| * 3 = 6 x");
+	check_v3(c.right, v3_make(3, 0, 0), 1e-15, "up 2y without right: right = 3 x, the aspect alone");
+	check_v3(c.up, v3_make(0, 2, 0), 1e-15, "up 2y without right: up kept 2 long, as POV-Ray keeps it");
 }
 
 /* POV-Ray's own pixel mapping (3.7, CreateCameraRay with x += 0.5, y -= 0.5)
