@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "convex.h"
+#include "handscene.h"
 #include "tap.h"
 
 #define PI 3.14159265358979323846
@@ -22,31 +23,6 @@ static double uniform(double lo, double hi)
 	return lo + (hi - lo) * (double)(rng_state >> 11) * 0x1.0p-53;
 }
 
-/* Appends a vertex; its index. */
-static uint32_t add_vertex(scene *s, v3 p)
-{
-	s->pos = realloc(s->pos, (s->npos + 1) * sizeof *s->pos);
-	s->pos[s->npos] = p;
-	return (uint32_t)s->npos++;
-}
-
-/* Appends a triangle over existing vertices. */
-static void add_tri(scene *s, uint32_t a, uint32_t b, uint32_t c, uint32_t flags)
-{
-	s->tris = realloc(s->tris, (s->ntris + 1) * sizeof *s->tris);
-	s->tris[s->ntris++] = (scene_tri){ { a, b, c }, { SCENE_NONE, SCENE_NONE, SCENE_NONE }, 0, 0, flags };
-}
-
-/* Makes the triangles from first on one scene object. */
-static void add_object(scene *s, size_t first)
-{
-	s->objects = realloc(s->objects, (s->nobjects + 1) * sizeof *s->objects);
-	s->objects[s->nobjects] = (scene_object){ { "test", 0, 0 }, "mesh", (uint32_t)first, (uint32_t)(s->ntris - first) };
-	for (size_t i = first; i < s->ntris; i++)
-		s->tris[i].object = (uint32_t)s->nobjects;
-	s->nobjects++;
-}
-
 /* Appends the faces of box lo-hi (outward, two triangles each) without
  * skip (-1: none) and, when dent, with the centre of its top face pushed in. */
 static void add_box_faces(scene *s, v3 lo, v3 hi, int skip, bool dent, uint32_t flags)
@@ -55,7 +31,7 @@ static void add_box_faces(scene *s, v3 lo, v3 hi, int skip, bool dent, uint32_t 
 				     { 2, 6, 7, 3 }, { 0, 4, 6, 2 }, { 1, 3, 7, 5 } };
 	uint32_t base = (uint32_t)s->npos;
 	for (int i = 0; i < 8; i++)
-		add_vertex(s, v3_make(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z));
+		hand_vertex(s, v3_make(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z));
 	for (int i = 0; i < 6; i++) {
 		if (i == skip)
 			continue;
@@ -63,37 +39,37 @@ static void add_box_faces(scene *s, v3 lo, v3 hi, int skip, bool dent, uint32_t 
 		if (dent && i == 1) {
 			/* the top face as four triangles around a centre pushed down */
 			v3 m = v3_make((lo.x + hi.x) / 2, (lo.y + hi.y) / 2, hi.z - 0.3 * (hi.z - lo.z));
-			uint32_t c = add_vertex(s, m);
+			uint32_t c = hand_vertex(s, m);
 			for (int k = 0; k < 4; k++)
-				add_tri(s, c, base + (uint32_t)q[k], base + (uint32_t)q[(k + 1) % 4], flags);
+				hand_tri(s, c, base + (uint32_t)q[k], base + (uint32_t)q[(k + 1) % 4], flags);
 			continue;
 		}
-		add_tri(s, base + (uint32_t)q[0], base + (uint32_t)q[1], base + (uint32_t)q[2], flags);
-		add_tri(s, base + (uint32_t)q[0], base + (uint32_t)q[2], base + (uint32_t)q[3], flags);
+		hand_tri(s, base + (uint32_t)q[0], base + (uint32_t)q[1], base + (uint32_t)q[2], flags);
+		hand_tri(s, base + (uint32_t)q[0], base + (uint32_t)q[2], base + (uint32_t)q[3], flags);
 	}
 }
 
 /* Appends a UV sphere (nu around, nv from pole to pole), outward. */
 static void add_sphere_faces(scene *s, v3 c, double r, int nu, int nv)
 {
-	uint32_t top = add_vertex(s, v3_add(c, v3_make(0, 0, r))), first = (uint32_t)s->npos;
+	uint32_t top = hand_vertex(s, v3_add(c, v3_make(0, 0, r))), first = (uint32_t)s->npos;
 	for (int j = 1; j < nv; j++)
 		for (int i = 0; i < nu; i++) {
 			double th = PI * j / nv, ph = 2 * PI * i / nu;
-			add_vertex(s, v3_add(c, v3_make(r * sin(th) * cos(ph), r * sin(th) * sin(ph), r * cos(th))));
+			hand_vertex(s, v3_add(c, v3_make(r * sin(th) * cos(ph), r * sin(th) * sin(ph), r * cos(th))));
 		}
-	uint32_t bottom = add_vertex(s, v3_add(c, v3_make(0, 0, -r)));
+	uint32_t bottom = hand_vertex(s, v3_add(c, v3_make(0, 0, -r)));
 	for (int i = 0; i < nu; i++) {
 		uint32_t a = first + (uint32_t)i, b = first + (uint32_t)((i + 1) % nu);
-		add_tri(s, top, a, b, 0);
+		hand_tri(s, top, a, b, 0);
 		uint32_t la = first + (uint32_t)((nv - 2) * nu + i), lb = first + (uint32_t)((nv - 2) * nu + (i + 1) % nu);
-		add_tri(s, bottom, lb, la, 0);
+		hand_tri(s, bottom, lb, la, 0);
 	}
 	for (int j = 0; j + 2 < nv; j++)
 		for (int i = 0; i < nu; i++) {
 			uint32_t a = first + (uint32_t)(j * nu + i), b = first + (uint32_t)(j * nu + (i + 1) % nu);
-			add_tri(s, a, a + (uint32_t)nu, b + (uint32_t)nu, 0);
-			add_tri(s, a, b + (uint32_t)nu, b, 0);
+			hand_tri(s, a, a + (uint32_t)nu, b + (uint32_t)nu, 0);
+			hand_tri(s, a, b + (uint32_t)nu, b, 0);
 		}
 }
 
@@ -124,28 +100,28 @@ static void test_classify(void)
 	memset(&s, 0, sizeof s);
 	size_t f = s.ntris;
 	add_box_faces(&s, v3_make(0, 0, 0), v3_make(1, 2, 3), -1, false, 0);
-	add_object(&s, f); /* 0: a box */
+	hand_object(&s, "mesh", f); /* 0: a box */
 	f = s.ntris;
 	add_sphere_faces(&s, v3_make(5, 0, 0), 1, 24, 12);
-	add_object(&s, f); /* 1: a sphere */
+	hand_object(&s, "mesh", f); /* 1: a sphere */
 	f = s.ntris;
 	add_box_faces(&s, v3_make(0, 5, 0), v3_make(1, 6, 1), 3, false, 0);
-	add_object(&s, f); /* 2: a box without one face */
+	hand_object(&s, "mesh", f); /* 2: a box without one face */
 	f = s.ntris;
 	add_box_faces(&s, v3_make(0, 8, 0), v3_make(1, 9, 1), -1, true, 0);
-	add_object(&s, f); /* 3: a closed box with a dent */
+	hand_object(&s, "mesh", f); /* 3: a closed box with a dent */
 	f = s.ntris;
 	add_box_faces(&s, v3_make(3, 8, 0), v3_make(4, 9, 1), -1, false, SCENE_TRI_NO_SHADOW);
-	add_object(&s, f); /* 4: a box that casts no shadow */
+	hand_object(&s, "mesh", f); /* 4: a box that casts no shadow */
 	f = s.ntris;
-	uint32_t a = add_vertex(&s, v3_make(0, 0, 9)), b = add_vertex(&s, v3_make(1, 0, 9)), c = add_vertex(&s, v3_make(0, 1, 9));
-	uint32_t d = add_vertex(&s, v3_make(0, 0, 10));
-	add_tri(&s, a, b, c, 0), add_tri(&s, a, c, b, 0), add_tri(&s, a, b, d, 0), add_tri(&s, a, d, b, 0);
-	add_object(&s, f); /* 5: two triangles, each doubled in the opposite order */
+	uint32_t a = hand_vertex(&s, v3_make(0, 0, 9)), b = hand_vertex(&s, v3_make(1, 0, 9)), c = hand_vertex(&s, v3_make(0, 1, 9));
+	uint32_t d = hand_vertex(&s, v3_make(0, 0, 10));
+	hand_tri(&s, a, b, c, 0), hand_tri(&s, a, c, b, 0), hand_tri(&s, a, b, d, 0), hand_tri(&s, a, d, b, 0);
+	hand_object(&s, "mesh", f); /* 5: two triangles, each doubled in the opposite order */
 	f = s.ntris;
 	add_box_faces(&s, v3_make(10, 0, 0), v3_make(11, 1, 1), -1, false, 0);
 	add_box_faces(&s, v3_make(12, 0, 0), v3_make(13, 1, 1), -1, false, 0);
-	add_object(&s, f); /* 6: two boxes in one object (a union) */
+	hand_object(&s, "mesh", f); /* 6: two boxes in one object (a union) */
 	cvx_set *cs = cvx_new(&s);
 	uint32_t box = prim_of(cs, s.objects[0].first_tri), sphere = prim_of(cs, s.objects[1].first_tri);
 	tap_ok(box != CVX_NONE && object_is(cs, &s, 0, box), "a box is a primitive");
@@ -203,10 +179,10 @@ static void test_hides(void)
 	memset(&s, 0, sizeof s);
 	size_t f = s.ntris;
 	add_box_faces(&s, v3_make(-1, -1, 4), v3_make(1, 1.5, 5), -1, false, 0);
-	add_object(&s, f);
+	hand_object(&s, "mesh", f);
 	f = s.ntris;
 	add_sphere_faces(&s, v3_make(0.3, -0.2, 5), 1.2, 32, 16);
-	add_object(&s, f);
+	hand_object(&s, "mesh", f);
 	cvx_set *cs = cvx_new(&s);
 	int wrong = 0, hidden = 0, blocked_all = 0;
 	for (int trial = 0; trial < 4000; trial++) {
@@ -252,7 +228,7 @@ static void test_between(void)
 	scene s;
 	memset(&s, 0, sizeof s);
 	add_box_faces(&s, v3_make(-5, -5, 4), v3_make(5, 5, 10), -1, false, 0); /* up through the light at z = 9 */
-	add_object(&s, 0);
+	hand_object(&s, "mesh", 0);
 	cvx_set *cs = cvx_new(&s);
 	uint32_t id = prim_of(cs, 0);
 	shaft_frame fr = frame_of(v3_make(0, 0, 9), v3_make(0, 0, -1));

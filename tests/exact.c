@@ -6,6 +6,7 @@
 
 #include "bvh.h"
 #include "exact.h"
+#include "handscene.h"
 #include "light.h"
 #include "polygon.h"
 #include "tap.h"
@@ -49,37 +50,12 @@ static double rect_e(double x0, double x1, double y0, double y1, double h, doubl
 
 /* ---- scenes built by hand ---- */
 
-/* Appends a vertex; its index. */
-static uint32_t add_vertex(scene *s, v3 p)
-{
-	s->pos = realloc(s->pos, (s->npos + 1) * sizeof *s->pos);
-	s->pos[s->npos] = p;
-	return (uint32_t)s->npos++;
-}
-
-/* Appends a triangle over existing vertices. */
-static void add_tri_idx(scene *s, uint32_t a, uint32_t b, uint32_t c, uint32_t flags)
-{
-	s->tris = realloc(s->tris, (s->ntris + 1) * sizeof *s->tris);
-	s->tris[s->ntris++] = (scene_tri){ { a, b, c }, { SCENE_NONE, SCENE_NONE, SCENE_NONE }, 0, 0, flags };
-}
-
 /* Appends the quad a b c d as two triangles sharing the diagonal a c. */
 static void add_quad(scene *s, v3 a, v3 b, v3 c, v3 d, uint32_t flags)
 {
-	uint32_t i = add_vertex(s, a), j = add_vertex(s, b), k = add_vertex(s, c), l = add_vertex(s, d);
-	add_tri_idx(s, i, j, k, flags);
-	add_tri_idx(s, i, k, l, flags);
-}
-
-/* Makes the triangles from first on one scene object (closed ones lose their back faces). */
-static void add_object(scene *s, const char *kind, size_t first)
-{
-	s->objects = realloc(s->objects, (s->nobjects + 1) * sizeof *s->objects);
-	s->objects[s->nobjects] = (scene_object){ { "test", 0, 0 }, kind, (uint32_t)first, (uint32_t)(s->ntris - first) };
-	for (size_t i = first; i < s->ntris; i++)
-		s->tris[i].object = (uint32_t)s->nobjects;
-	s->nobjects++;
+	uint32_t i = hand_vertex(s, a), j = hand_vertex(s, b), k = hand_vertex(s, c), l = hand_vertex(s, d);
+	hand_tri(s, i, j, k, flags);
+	hand_tri(s, i, k, l, flags);
 }
 
 /* Appends a closed axis-aligned box. */
@@ -93,12 +69,12 @@ static void add_box(scene *s, v3 lo, v3 hi)
 	uint32_t base = (uint32_t)s->npos;
 	size_t first = s->ntris;
 	for (int i = 0; i < 8; i++)
-		add_vertex(s, c[i]);
+		hand_vertex(s, c[i]);
 	for (int i = 0; i < 6; i++) {
-		add_tri_idx(s, base + f[i][0], base + f[i][1], base + f[i][2], 0);
-		add_tri_idx(s, base + f[i][0], base + f[i][2], base + f[i][3], 0);
+		hand_tri(s, base + f[i][0], base + f[i][1], base + f[i][2], 0);
+		hand_tri(s, base + f[i][0], base + f[i][2], base + f[i][3], 0);
 	}
-	add_object(s, "box", first);
+	hand_object(s, "box", first);
 }
 
 /* Appends a UV sphere with shared vertices (nu around, nv from pole to pole),
@@ -106,28 +82,28 @@ static void add_box(scene *s, v3 lo, v3 hi)
 static void add_sphere(scene *s, v3 c, double r, int nu, int nv, bool open_top)
 {
 	size_t first_tri = s->ntris;
-	uint32_t top = add_vertex(s, v3_add(c, v3_make(0, 0, r))), first = (uint32_t)s->npos;
+	uint32_t top = hand_vertex(s, v3_add(c, v3_make(0, 0, r))), first = (uint32_t)s->npos;
 	for (int j = 1; j < nv; j++)
 		for (int i = 0; i < nu; i++) {
 			double th = PI * j / nv, ph = 2 * PI * i / nu;
-			add_vertex(s, v3_add(c, v3_make(r * sin(th) * cos(ph), r * sin(th) * sin(ph), r * cos(th))));
+			hand_vertex(s, v3_add(c, v3_make(r * sin(th) * cos(ph), r * sin(th) * sin(ph), r * cos(th))));
 		}
-	uint32_t bottom = add_vertex(s, v3_add(c, v3_make(0, 0, -r)));
+	uint32_t bottom = hand_vertex(s, v3_add(c, v3_make(0, 0, -r)));
 	for (int i = 0; i < nu; i++) {
 		uint32_t a = first + (uint32_t)i, b = first + (uint32_t)((i + 1) % nu);
 		if (!open_top)
-			add_tri_idx(s, top, a, b, 0);
+			hand_tri(s, top, a, b, 0);
 		uint32_t la = first + (uint32_t)((nv - 2) * nu + i), lb = first + (uint32_t)((nv - 2) * nu + (i + 1) % nu);
-		add_tri_idx(s, bottom, lb, la, 0);
+		hand_tri(s, bottom, lb, la, 0);
 	}
 	for (int j = 0; j + 2 < nv; j++)
 		for (int i = 0; i < nu; i++) {
 			uint32_t a = first + (uint32_t)(j * nu + i), b = first + (uint32_t)(j * nu + (i + 1) % nu);
 			uint32_t c2 = a + (uint32_t)nu, d = b + (uint32_t)nu;
-			add_tri_idx(s, a, c2, d, 0);
-			add_tri_idx(s, a, d, b, 0);
+			hand_tri(s, a, c2, d, 0);
+			hand_tri(s, a, d, b, 0);
 		}
-	add_object(s, "sphere", first_tri);
+	hand_object(s, "sphere", first_tri);
 }
 
 /* Appends a polygon light (counter-clockwise seen from where it emits). */
@@ -885,7 +861,7 @@ static void test_closed_and_open(void)
 	size_t first = s.ntris;
 	for (int f = 0; f < 5; f++)
 		add_quad(&s, faces[f][0], faces[f][1], faces[f][2], faces[f][3], 0);
-	add_object(&s, "mesh", first);
+	hand_object(&s, "mesh", first);
 	size_t np = floor_grid(pts, -3.5, 3.5, -3.5, 3.5, NX, NY);
 	int bad = shade(&s, 0, v3_make(0, 0, 1), 0, pts, np, 36, 37, out) != 0, shadowed;
 	ref_poly occ[6] = { ref_box(v3_make(0.8, -0.3, 0.5), v3_make(1.4, 0.3, 2.5)) };

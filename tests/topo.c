@@ -6,33 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "handscene.h"
 #include "tap.h"
 #include "topo.h"
-
-/* Appends a vertex; its index. */
-static uint32_t add_vertex(scene *s, v3 p)
-{
-	s->pos = realloc(s->pos, (s->npos + 1) * sizeof *s->pos);
-	s->pos[s->npos] = p;
-	return (uint32_t)s->npos++;
-}
-
-/* Appends a triangle over existing vertices. */
-static void add_tri(scene *s, uint32_t a, uint32_t b, uint32_t c, uint32_t flags)
-{
-	s->tris = realloc(s->tris, (s->ntris + 1) * sizeof *s->tris);
-	s->tris[s->ntris++] = (scene_tri){ { a, b, c }, { SCENE_NONE, SCENE_NONE, SCENE_NONE }, 0, 0, flags };
-}
-
-/* Makes the triangles from first on one scene object; its index. */
-static uint32_t add_object(scene *s, size_t first)
-{
-	s->objects = realloc(s->objects, (s->nobjects + 1) * sizeof *s->objects);
-	s->objects[s->nobjects] = (scene_object){ { "test", 0, 0 }, "mesh", (uint32_t)first, (uint32_t)(s->ntris - first) };
-	for (size_t i = first; i < s->ntris; i++)
-		s->tris[i].object = (uint32_t)s->nobjects;
-	return (uint32_t)s->nobjects++;
-}
 
 /* Appends box lo-hi as one object: two triangles per face, wound outward
  * (inward when flip), without face skip (-1: none); with split, every face
@@ -48,17 +24,17 @@ static uint32_t add_box(scene *s, v3 lo, v3 hi, int skip, bool flip, bool split)
 		if (split || i == 0) {
 			base = (uint32_t)s->npos;
 			for (int k = 0; k < 8; k++)
-				add_vertex(s, v3_make(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z));
+				hand_vertex(s, v3_make(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z));
 		}
 		if (i == skip)
 			continue;
 		uint32_t q[4];
 		for (int k = 0; k < 4; k++)
 			q[k] = base + (uint32_t)f[i][flip ? 3 - k : k];
-		add_tri(s, q[0], q[1], q[2], 0);
-		add_tri(s, q[0], q[2], q[3], 0);
+		hand_tri(s, q[0], q[1], q[2], 0);
+		hand_tri(s, q[0], q[2], q[3], 0);
 	}
-	return add_object(s, first);
+	return hand_object(s, "mesh", first);
 }
 
 /* True when triangles a and b share the positions of edge k of a. */
