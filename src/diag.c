@@ -109,6 +109,47 @@ static void show_includes(FILE *out, const diag_src *src)
 		fprintf(out, "in file included from %s:%d:%d\n", s->parent->file->name, s->line, s->col);
 }
 
+/* True when line:col is before line2:col2, or the same place. */
+static bool place_le(int line, int col, int line2, int col2)
+{
+	return line < line2 || (line == line2 && col <= col2);
+}
+
+/* True when at starts inside the text of r, in the same inclusion. */
+static bool starts_inside(const diag_loc *at, const diag_loc *r)
+{
+	return at->src == r->src && place_le(r->first_line, r->first_column, at->first_line, at->first_column)
+	       && place_le(at->first_line, at->first_column, r->last_line, r->last_column);
+}
+
+/* How many of the calls c a message at at comes from: those running, and
+ * the ended ones up to the innermost whose body holds at. */
+static size_t calls_of(const diag_calls *c, const diag_loc *at)
+{
+	for (size_t i = c->n; i > c->live; i--)
+		if (starts_inside(at, &c->v[i - 1].body))
+			return i;
+	return c->live;
+}
+
+/* Prints a note for each call of a macro a message at at comes from,
+ * innermost first: DIAG_CALL_NOTES of them, then how many more. */
+static void show_calls(FILE *out, const diag_calls *c, const diag_loc *at)
+{
+	size_t n = c ? calls_of(c, at) : 0;
+	size_t shown = n > DIAG_CALL_NOTES + 1 ? DIAG_CALL_NOTES : n;
+	for (size_t i = n; i > n - shown; i--) {
+		const diag_call *k = &c->v[i - 1];
+		fprintf(out, "%s:%d:%d: note: in the call of macro '%s' here\n", k->at.src->file->name,
+			k->at.first_line, k->at.first_column, k->name);
+	}
+	if (shown < n) {
+		const diag_loc *o = &c->v[0].at;
+		fprintf(out, "penumbra: note: ... %zu more calls, the outermost at %s:%d:%d\n", n - shown,
+			o->src->file->name, o->first_line, o->first_column);
+	}
+}
+
 /* Prints one message of the given kind ("error", "warning") at at. */
 static void emit(diag *d, const diag_loc *at, const char *kind, const char *fmt, va_list ap)
 {
@@ -121,8 +162,10 @@ static void emit(diag *d, const diag_loc *at, const char *kind, const char *fmt,
 	}
 	vfprintf(d->out, fmt, ap);
 	fputc('\n', d->out);
-	if (at && at->src)
+	if (at && at->src) {
 		show_source(d->out, at);
+		show_calls(d->out, d->calls, at);
+	}
 }
 
 /* The same with a va_list. */

@@ -29,6 +29,23 @@ typedef struct diag_loc {
 	int first_line, first_column, last_line, last_column;
 } diag_loc;
 
+/* A call of a macro: its name, where it is called, and the text of its body
+ * (from its first byte to its '#end'). */
+typedef struct diag_call {
+	const char *name;
+	diag_loc at;
+	diag_loc body;
+} diag_call;
+
+/* The calls of macros being run, innermost last (kept by the token layer
+ * while they run, not per call): v[0 .. live) run, v[live .. n) have just
+ * ended and are kept for the messages about the text of their bodies read
+ * last, which the parser may report only after their '#end'. */
+typedef struct diag_calls {
+	diag_call *v;
+	size_t n, live, cap;
+} diag_calls;
+
 /* Where messages go and how many errors have been seen. */
 typedef struct diag {
 	FILE *out;
@@ -38,10 +55,16 @@ typedef struct diag {
 	bool stop;       /* the limit was reached or a fatal error happened */
 	int status;      /* the largest exit code of the errors so far (PN_EXIT_OK when none) */
 	diag_loc last_error; /* where the last error with a place was (src NULL: none yet) */
+	const diag_calls *calls; /* the macro calls a message may come from (NULL: none) */
 } diag;
 
 /* Sets d up to print to out (stderr when NULL). */
 void diag_init(diag *d, FILE *out, bool quiet, int max_errors);
+
+/* Messages with a place are followed by a note naming each call of a macro
+ * they come from, innermost first ("in the call of macro 'M' here"), the
+ * first DIAG_CALL_NOTES of them and how many more. */
+#define DIAG_CALL_NOTES 4
 
 /* Reports an error at at (NULL: no location); status is the exit code the
  * error calls for (PN_EXIT_SCENE, PN_EXIT_INPUT, PN_EXIT_RESOURCE). */

@@ -36,6 +36,7 @@ static void pop_cond(sdl_state *P);
 static void call_macro(sdl_state *P, sym *s, const diag_loc *at);
 static bool calls_macro(sdl_state *P, sym *s);
 static int ident_or_call(sdl_state *P, SCN_STYPE *val);
+static void call_ended(sdl_state *P);
 
 /* Sets up the token layer. */
 int lex_init(sdl_state *P)
@@ -44,6 +45,7 @@ int lex_init(sdl_state *P)
 	*L = (lex_state){ 0 };
 	L->data_dir = SCN_DATA_DIR;
 	L->scanner = scn_scanner_new(P);
+	P->diag.calls = &L->calls;
 	return L->scanner ? 0 : -1;
 }
 
@@ -69,6 +71,8 @@ void lex_free(sdl_state *P)
 	for (size_t i = 0; i < L->nargs; i++)
 		sym_binding_clear(&L->args[i].b);
 	free(L->args);
+	free(L->calls.v);
+	P->diag.calls = NULL;
 	free(L->params);
 	free(L->files);
 	free(L->srcs);
@@ -282,7 +286,7 @@ static void pop_source(sdl_state *P)
 	scn_buffer_free(L->scanner, s->buf);
 	sym_pop_scope(&P->syms);
 	if (s->macro_body)
-		L->macro_depth--;
+		call_ended(P);
 	else
 		L->include_depth--;
 	free(s->dir);
@@ -856,7 +860,10 @@ int scn_lex(SCN_STYPE *val, SCN_LTYPE *at, sdl_state *P)
 		*at = here(P);
 		return tok;
 	}
+	if (L->calls_ended)
+		L->calls.n = L->calls.live; /* the token after their '#end' was read by the parser */
 	tok = fetch(P, val, at);
+	L->calls_ended = L->calls.n > L->calls.live;
 	if (L->after_unsupported && tok == '{') {
 		skip_block(P);
 		tok = fetch(P, val, at);
@@ -873,10 +880,12 @@ int scn_lex(SCN_STYPE *val, SCN_LTYPE *at, sdl_state *P)
 		if (L->nblocks < LEX_BLOCKS) {
 			L->blocks[L->nblocks] = L->prev_tok;
 			L->block_at[L->nblocks] = *at;
+			L->block_errors[L->nblocks] = P->diag.nerrors;
 		}
 		L->nblocks++;
 	} else if (tok == '}' && L->nblocks > 0) {
 		L->nblocks--;
+		L->closed_errors = L->nblocks < LEX_BLOCKS ? L->block_errors[L->nblocks] : P->diag.nerrors;
 	}
 	L->prev_tok = tok;
 	L->last_tok = tok;
@@ -1439,6 +1448,31 @@ static void drop_args(sdl_state *P, size_t base)
 		sym_binding_clear(&L->args[--L->nargs].b);
 }
 
+/* Puts the call of macro s (m) at at on the stack of calls, for the notes of
+ * the messages from its body, after dropping the calls that ended; false
+ * when out of memory. */
+static bool call_started(sdl_state *P, const sym *s, const sym_macro *m, const diag_loc *at)
+{
+	diag_calls *c = &L_OF(P)->calls;
+	c->n = c->live;
+	if (!grow1((void **)&c->v, c->n, &c->cap, sizeof *c->v))
+		return false;
+	diag_loc body = { m->src, m->line, m->col, m->end_line, m->end_col };
+	c->v[c->n++] = (diag_call){ s->name, *at, body };
+	c->live = c->n;
+	return true;
+}
+
+/* The innermost macro call ended: it stays on the stack of calls until the
+ * parser has read the token after it (it may report its body's last text then). */
+static void call_ended(sdl_state *P)
+{
+	lex_state *L = L_OF(P);
+	L->macro_depth--;
+	if (L->calls.live > 0)
+		L->calls.live--;
+}
+
 /* Starts reading the body of macro m as the innermost source; false when out of memory. */
 static bool push_body(sdl_state *P, const sym_macro *m)
 {
@@ -1504,7 +1538,10 @@ static void call_macro(sdl_state *P, sym *s, const diag_loc *at)
 		drop_args(P, base);
 		return;
 	}
-	if (!push_body(P, m)) {
+	bool noted = call_started(P, s, m, &call_at);
+	if (!noted || !push_body(P, m)) {
+		if (noted)
+			L->calls.n = --L->calls.live;
 		drop_args(P, base);
 		sdl_out_of_memory(P, &call_at);
 		return;
@@ -1530,7 +1567,7 @@ static void macro_return(sdl_state *P)
 	scn_buffer_free(L->scanner, s->buf);
 	free(s);
 	sym_pop_scope(&P->syms);
-	L->macro_depth--;
+	call_ended(P);
 }
 
 /* #macro Name(P1, ...) body #end: the body is skipped here, and read by each call. */
@@ -1546,6 +1583,8 @@ static void do_macro(sdl_state *P, const diag_loc *at)
 	ok = ok && !s->has_unread && !s->has_pending;
 	if (skip_to(P, false, at, "#macro") != SKIP_END || !ok)
 		return;
+	def.end_line = s->line;
+	def.end_col = s->col;
 	sym_macro *m = malloc(sizeof *m + L->nparams * sizeof *m->params);
 	if (!m) {
 		sdl_out_of_memory(P, at);
@@ -2171,6 +2210,12 @@ void lex_arg_texture(sdl_state *P, const sdl_tex *t, int kind, const diag_loc *a
 		return;
 	a->b.val.type = (unsigned char)kind;
 	a->b.val.u.tex = *t;
+}
+
+/* How many errors had been reported at the '{' of the block closed last. */
+int lex_closed_block_errors(const sdl_state *P)
+{
+	return P->lex.closed_errors;
 }
 
 /* An item of the scene or of a union is complete: the temporaries made for

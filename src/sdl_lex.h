@@ -116,6 +116,8 @@ typedef struct lex_state {
 	diag_loc comment_at;
 	bool skipping;           /* inside a branch that is not taken */
 	int macro_depth;             /* macros being called */
+	diag_calls calls;            /* and their calls, for the notes of messages */
+	bool calls_ended;            /* calls ended before the last token handed out */
 	lex_arg *args;               /* arguments of the macro calls being read */
 	size_t nargs, capargs;
 	struct sym **params;         /* the parameters of the #macro being defined */
@@ -149,7 +151,9 @@ typedef struct lex_state {
 	int prev_raw;            /* the last token the scanner returned */
 	int blocks[LEX_BLOCKS];
 	diag_loc block_at[LEX_BLOCKS];
+	int block_errors[LEX_BLOCKS]; /* the errors reported before each '{' */
 	int nblocks;
+	int closed_errors;       /* those before the '{' of the block closed last */
 	lex_literal *literals;   /* string literals decoded, by place (hash table) */
 	size_t nliterals, literal_cap;
 	/* include search */
@@ -191,6 +195,9 @@ void lex_macro_header(struct sdl_state *P, struct sym *name, const diag_loc *at)
 void lex_arg_value(struct sdl_state *P, const sdl_value *v, const diag_loc *at);
 void lex_arg_object(struct sdl_state *P, struct sdl_obj *o, const diag_loc *at);
 void lex_arg_texture(struct sdl_state *P, const sdl_tex *t, int kind, const diag_loc *at);
+/* How many errors had been reported when the block the parser closed last
+ * was opened (at its '{'). */
+int lex_closed_block_errors(const struct sdl_state *P);
 /* An item of the scene or of a union is complete: the temporaries it used go. */
 void lex_item_done(struct sdl_state *P);
 

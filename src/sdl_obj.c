@@ -205,13 +205,34 @@ static bool torus_shape(sdl_state *P, sdl_obj *o, const sdl_value *a, const diag
 		&& radius_ok(P, &at[1], o->r[1], false, "minor radius of the torus");
 }
 
+/* True when at starts at line:col or after it. */
+static bool starts_after(int line, int col, const diag_loc *at)
+{
+	return line < at->first_line || (line == at->first_line && col <= at->first_column);
+}
+
+/* True when, since the '{' of the object whose '}' was just read, an error
+ * was reported inside its parameters at[0 .. n): a value there that failed
+ * (say a macro's argument used in two of them) most likely fails the checks
+ * of another one too, which would report the same mistake again. */
+static bool params_failed(sdl_state *P, const diag_loc *at, int n)
+{
+	const diag_loc *e = &P->diag.last_error;
+	const diag_loc *end = &at[n - 1];
+	return P->diag.nerrors > lex_closed_block_errors(P) && e->src == at[0].src && e->src == end->src
+	       && starts_after(at[0].first_line, at[0].first_column, e)
+	       && !starts_after(end->last_line, end->last_column + 1, e);
+}
+
 /* A primitive from its parameters, with its modifiers. */
 sdl_obj *obj_shape(sdl_state *P, obj_kind kind, const sdl_value *args, const diag_loc *at, obj_mods *mods,
 		   const diag_loc *kw)
 {
 	static const char *const names[] = { "sphere", "box", "cylinder", "cone", "disc", "plane",
 		"triangle", "smooth_triangle" };
-	sdl_obj *o = obj_new(P, kind, kind == OBJ_TORUS ? "torus" : names[kind], kw);
+	static const int nparams[] = { 2, 2, 3, 4, 4, 2, 3, 6 };
+	sdl_obj *o = params_failed(P, at, kind == OBJ_TORUS ? 2 : nparams[kind]) ? NULL
+		: obj_new(P, kind, kind == OBJ_TORUS ? "torus" : names[kind], kw);
 	if (!o) {
 		obj_mods_free(mods);
 		return NULL;
@@ -340,7 +361,7 @@ sdl_obj *obj_mesh_triangle(sdl_state *P, sdl_obj *m, const sdl_value *args, cons
 	if (!m)
 		return NULL;
 	sdl_obj t = { .kind = smooth ? OBJ_SMOOTH_TRIANGLE : OBJ_TRIANGLE, .at = at[0] };
-	if (!tri_shape(P, &t, args, at))
+	if (params_failed(P, at, smooth ? 6 : 3) || !tri_shape(P, &t, args, at))
 		return m;
 	if (m->mesh->npos + 3 > SDL_MAX_VERTICES) {
 		diag_fatal(&P->diag, &at[0], PN_EXIT_RESOURCE, "the mesh has more than %d vertices (the limit)",

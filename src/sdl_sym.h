@@ -21,6 +21,7 @@ typedef struct sym_macro {
 	const diag_src *src;    /* the inclusion it was defined in, for locations */
 	const char *body;       /* the first byte after the parameters' ')' */
 	int line, col;          /* of that byte */
+	int end_line, end_col;  /* of the byte after its '#end' */
 	diag_loc at;            /* the name in the #macro directive */
 	unsigned nparams;
 	struct sym *params[];

@@ -162,6 +162,8 @@ u-div      | 3 | =u-div.scn:3:18: error: division by zero | | u-div.scn
 u-colour   | 3 | =u-colour.scn:3:36: error: expected a float or a 3-component vector for rgb, got a 2-component vector | | u-colour.scn
 u-model    | 4 | =u-model.scn:4:13: error: cannot load the model: u-models/x.off: cannot open: No such file or directory | | u-model.scn
 u-macro    | 3 | =u-macro.scn:6:1: error: undefined macro '"'"'Psot'"'"'; did you mean '"'"'Post'"'"'? | | u-macro.scn
+u-macro-arg | 3 | =u-macro-arg.scn:2:32: error: '"'"'+'"'"' between a 2-component vector and a 3-component vector | | u-macro-arg.scn
+u-macro-call | 3 | u-macro-arg.scn:5:1: note: in the call of macro '"'"'Post'"'"' here | | u-macro-arg.scn
 u-camera   | 3 | =u-camera.scn:2:1: error: camera location is too far from the origin: its squared distance is beyond the range of numbers | | u-camera.scn
 u-quote    | 3 | =u-quote.scn:2:10: error: undeclared identifier '"'"'colors'"'"': a file name or a text goes in double quotes ("colors.inc") | | u-quote.scn
 u-declare  | 3 | =u-declare.scn:2:17: error: unexpected number 0.5; expected '"'"'='"'"' | | u-declare.scn
