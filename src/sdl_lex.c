@@ -848,6 +848,29 @@ static void resolve_ident(sdl_state *P, sdl_ident *id, const diag_loc *at)
 		id->val = b->val;
 }
 
+/* True when the innermost open block is a triangle or smooth_triangle of a mesh. */
+static bool in_mesh_triangle(const lex_state *L)
+{
+	if (L->nblocks < 2 || L->nblocks > LEX_BLOCKS)
+		return false;
+	int tri = L->blocks[L->nblocks - 1];
+	return (tri == TK_TRIANGLE || tri == TK_SMOOTH_TRIANGLE) && L->blocks[L->nblocks - 2] == TK_MESH;
+}
+
+/* A texture of a mesh's triangle, just read at at, which penumbra does not
+ * support: reported, and its block dropped, so that the mesh is read on;
+ * the token after it. */
+static int drop_triangle_texture(sdl_state *P, SCN_STYPE *val, diag_loc *at)
+{
+	diag_error(&P->diag, at, PN_EXIT_SCENE, "a texture per mesh triangle is not supported by penumbra "
+		   "(the mesh's own texture, after its triangles, is)");
+	int tok = fetch(P, val, at);
+	if (tok != '{')
+		return tok;
+	skip_block(P);
+	return fetch(P, val, at);
+}
+
 /* The parser's scanner: the next token, with the bookkeeping for messages. */
 int scn_lex(SCN_STYPE *val, SCN_LTYPE *at, sdl_state *P)
 {
@@ -864,6 +887,8 @@ int scn_lex(SCN_STYPE *val, SCN_LTYPE *at, sdl_state *P)
 		L->calls.n = L->calls.live; /* the token after their '#end' was read by the parser */
 	tok = fetch(P, val, at);
 	L->calls_ended = L->calls.n > L->calls.live;
+	if (tok == TK_TEXTURE && in_mesh_triangle(L))
+		tok = drop_triangle_texture(P, val, at);
 	if (L->after_unsupported && tok == '{') {
 		skip_block(P);
 		tok = fetch(P, val, at);
