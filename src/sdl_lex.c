@@ -871,6 +871,19 @@ static int drop_triangle_texture(sdl_state *P, SCN_STYPE *val, diag_loc *at)
 	return fetch(P, val, at);
 }
 
+/* 'inverse' is a keyword of transform { } only: elsewhere it is POV-Ray's
+ * object modifier (inside out, for CSG), an unsupported keyword like the
+ * others; tok itself otherwise. */
+static int inverse_outside_transform(const lex_state *L, int tok, SCN_STYPE *val)
+{
+	if (tok != TK_INVERSE || L->nblocks > LEX_BLOCKS) /* too deep to tell: as written */
+		return tok;
+	if (L->nblocks > 0 && L->blocks[L->nblocks - 1] == TK_TRANSFORM)
+		return tok;
+	val->str = "inverse";
+	return TK_UNSUPPORTED;
+}
+
 /* The parser's scanner: the next token, with the bookkeeping for messages. */
 int scn_lex(SCN_STYPE *val, SCN_LTYPE *at, sdl_state *P)
 {
@@ -889,6 +902,7 @@ int scn_lex(SCN_STYPE *val, SCN_LTYPE *at, sdl_state *P)
 	L->calls_ended = L->calls.n > L->calls.live;
 	if (tok == TK_TEXTURE && in_mesh_triangle(L))
 		tok = drop_triangle_texture(P, val, at);
+	tok = inverse_outside_transform(L, tok, val);
 	if (L->after_unsupported && tok == '{') {
 		skip_block(P);
 		tok = fetch(P, val, at);

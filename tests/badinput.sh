@@ -169,6 +169,7 @@ u-quote    | 3 | =u-quote.scn:2:10: error: undeclared identifier '"'"'colors'"'"
 u-declare  | 3 | =u-declare.scn:2:17: error: unexpected number 0.5; expected '"'"'='"'"' | | u-declare.scn
 u-if       | 3 | =u-if.scn:5:5: error: unexpected identifier '"'"'Detail'"'"'; expected '"'"'('"'"' | | u-if.scn
 u-mesh2    | 3 | =u-mesh2.scn:5:20: error: vertex_vectors announces 4 items but lists 3 | | u-mesh2.scn
+u-inverse  | 3 | =u-inverse.scn:5:3: error: '"'"'inverse'"'"' is not supported by penumbra | | u-inverse.scn
 u-mesh-tex | 3 | =u-mesh-tex.scn:5:46: error: a texture per mesh triangle is not supported by penumbra (the mesh'"'"'s own texture, after its triangles, is) | | u-mesh-tex.scn
 u-light    | 3 | =u-light.scn:3:16: error: a light_source needs a colour after its position, as in light_source { <0, 10, 0> color rgb <1, 1, 1> } | | u-light.scn
 u-light2   | 3 | =u-light2.scn:3:16: error: a light_source needs a colour after its position, as in light_source { <0, 10, 0> color rgb <1, 1, 1> } | | u-light2.scn
