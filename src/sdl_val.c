@@ -501,7 +501,7 @@ sdl_value val_str(sdl_state *P, const sdl_value *f, const sdl_value *l, const sd
 	if (!val_to_float(P, f, at, "str", &x) || !val_to_int(P, l, at, "the width of str", -100, 100, &width)
 	    || !val_to_int(P, p, at, "the precision of str", -1, 30, &prec))
 		return val_error();
-	char buf[160];
+	char buf[400]; /* the widest: 309 digits, a sign, a point and 30 decimals */
 	if (prec < 0)
 		prec = 6;
 	snprintf(buf, sizeof buf, width < 0 ? "%0*.*f" : "%*.*f", (int)labs(width), (int)prec, x);
