@@ -306,6 +306,8 @@ static void build_leaf(sdl_state *P, const sdl_obj *o, const build_ctx *c)
 		ERR(P, &o->at, "the polygon is not simple (its edges cross)");
 	else if (rc == -2 && o->kind == OBJ_LATHE)
 		ERR(P, &o->at, "the curve of the lathe crosses or touches itself, or lies on the y axis");
+	else if (rc == -2 && o->kind == OBJ_SOR)
+		ERR(P, &o->at, "the curve of the sor crosses or touches itself, or lies on the y axis");
 	else if (rc == -2 && o->kind == OBJ_PRISM)
 		ERR(P, &o->at, "the outlines of the prism cross or touch (themselves or each other), or one has no area");
 	else if (rc == -2)

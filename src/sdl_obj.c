@@ -1175,7 +1175,8 @@ static bool prism_linear_outlines(sdl_state *P, sdl_obj *o, v3 *p, size_t n, con
 					     "repeated): closed, as POV-Ray does");
 			size_t start = o->nends ? (size_t)o->ends[o->nends - 1] : 0;
 			if (kept - start < 3) {
-				ERR(P, kw, "outline %d of the prism has %zu points, fewer than 3", o->nends + 1, kept - start);
+				ERR(P, kw, "outline %d of the prism has %zu point%s, fewer than 3", o->nends + 1, kept - start,
+				    kept - start == 1 ? "" : "s");
 				return false;
 			}
 			add_outline(o, kept);

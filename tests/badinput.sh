@@ -142,6 +142,8 @@ cam-up     | 3 | ^cam-up.scn:2:1: error: camera up must not be parallel to direc
 cam-plane  | 3 | ^cam-plane.scn:2:3: error: camera right, up and direction must not lie in one plane | | cam-plane.scn
 cam-check  | 3 | ^camera.scn:1:1: error: camera location and look_at must be different points | | --check camera.scn
 # Lights and geometry
+sor-axis   | 3 | =sor-axis.scn:2:1: error: the curve of the sor crosses or touches itself, or lies on the y axis | | sor-axis.scn
+prism-point | 3 | =prism-point.scn:2:1: error: outline 1 of the prism has 1 point, fewer than 3 | | prism-point.scn
 zero-area  | 3 | the axes of the area light are parallel or zero: it has no area | | parallel.scn
 collinear  | 3 | ^collinear.scn:2:1: error: the polygon_light has no area | | collinear.scn
 two-verts  | 3 | ^two.scn:2:1: error: the polygon_light needs at least 3 points, got 2 | | two.scn
