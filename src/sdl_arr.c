@@ -142,6 +142,7 @@ sdl_array *arr_new(sdl_state *P, arr_subs *sizes, const diag_loc *at)
 	return a;
 }
 
+/* Takes one more reference to a. */
 sdl_array *arr_retain(sdl_array *a)
 {
 	if (a)

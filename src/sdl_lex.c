@@ -812,8 +812,8 @@ static int fetch(sdl_state *P, SCN_STYPE *val, diag_loc *at)
 	}
 }
 
-/* Drops the rest of a block whose '{' was just read (after an unsupported keyword). */
-static void skip_block(sdl_state *P)
+/* Drops tokens up to the close that balances an open just read (or the end of input). */
+static void skip_balanced(sdl_state *P, int open, int close)
 {
 	int depth = 1;
 	while (depth > 0 && !P->diag.stop) {
@@ -822,8 +822,14 @@ static void skip_block(sdl_state *P)
 		int tok = fetch(P, &v, &at);
 		if (tok == 0)
 			return;
-		depth += (tok == '{') - (tok == '}');
+		depth += (tok == open) - (tok == close);
 	}
+}
+
+/* Drops the rest of a block whose '{' was just read (after an unsupported keyword). */
+static void skip_block(sdl_state *P)
+{
+	skip_balanced(P, '{', '}');
 }
 
 /* What identifier id means as it is read: a plain value copied, a binding
@@ -1410,16 +1416,8 @@ static bool calls_macro(sdl_state *P, sym *s)
 static void skip_call_args(sdl_state *P)
 {
 	lex_frame *f = L_OF(P)->frame;
-	int depth = 1;
 	f->depth++; /* a directive among them does not end the one being parsed */
-	while (depth > 0 && !P->diag.stop) {
-		SCN_STYPE v;
-		diag_loc at;
-		int tok = fetch(P, &v, &at);
-		if (tok == 0)
-			break;
-		depth += (tok == '(') - (tok == ')');
-	}
+	skip_balanced(P, '(', ')');
 	f->depth--;
 }
 
