@@ -58,6 +58,8 @@ typedef struct render_ctx {
 	double scale; /* scene magnitude, for tolerances */
 	int tiles_x, tiles_y;
 	render_thread *th;
+	size_t *order; /* the tiles in the order threads take them: costliest first */
+	double *cost;  /* each tile's estimated cost */
 	topo *topo; /* exact mode: the analysis of the objects, shared by the threads */
 	atomic_size_t done;
 } render_ctx;
@@ -392,14 +394,121 @@ static void render_store_pixel(render_ctx *c, const render_acc *a, int n, int x,
 		im->depth[px] = depth;
 }
 
-/* Renders tile number `job`: the pool's job function. */
-static int render_tile(void *ctx, int thread, size_t job)
+/* Probe points per tile side for the cost estimate. */
+#define RENDER_PROBE 4
+/* Most area lights the estimate looks at, and most vertices of each. */
+#define RENDER_PROBE_LIGHTS 4
+#define RENDER_PROBE_VERTS 8
+/* How much more a probe point in a penumbra is reckoned to cost than a lit or hidden one. */
+#define RENDER_PENUMBRA_COST 20.0
+
+/* Whether the segment from p towards light point x is blocked. */
+static bool render_probe_blocked(const render_ctx *c, v3 p, v3 x)
+{
+	bvh_ray r = { p, v3_sub(x, p), 1e-6, 1 - 1e-6 };
+	return bvh_occluded(c->b, &r);
+}
+
+/* True when the light's vertices and centre do not all agree on being seen from p. */
+static bool render_probe_penumbra(const render_ctx *c, const scene_light *l, v3 p)
+{
+	bool hidden = render_probe_blocked(c, p, l->centre);
+	size_t nv = l->nverts < RENDER_PROBE_VERTS ? l->nverts : RENDER_PROBE_VERTS;
+	for (size_t k = 0; k < nv; k++)
+		if (render_probe_blocked(c, p, l->verts[k]) != hidden)
+			return true;
+	return false;
+}
+
+/* Estimates what tile `job` costs from a few probe points: those that hit
+ * something, and more for those in some light's penumbra (the pool's job
+ * function of the first phase). */
+static int render_estimate_tile(void *ctx, int thread, size_t job)
+{
+	(void)thread;
+	render_ctx *c = ctx;
+	const render_opts *o = c->o;
+	int tx = (int)(job % (size_t)c->tiles_x), ty = (int)(job / (size_t)c->tiles_x);
+	int x0 = tx * o->tile, y0 = ty * o->tile;
+	int w = (x0 + o->tile < o->width ? o->tile : o->width - x0), h = (y0 + o->tile < o->height ? o->tile : o->height - y0);
+	double cost = 1;
+	for (int j = 0; j < RENDER_PROBE; j++)
+		for (int i = 0; i < RENDER_PROBE; i++) {
+			v3 org, dir;
+			cam_ray(&c->c, x0 + (i + 0.5) * w / RENDER_PROBE, y0 + (j + 0.5) * h / RENDER_PROBE, &org, &dir);
+			bvh_ray r = { org, dir, 0, INFINITY };
+			bvh_hit hit;
+			if (!bvh_closest(c->b, &r, &hit))
+				continue;
+			v3 p = v3_madd(org, dir, hit.t);
+			cost += 1;
+			for (size_t li = 0, n = 0; li < c->s->nlights && n < RENDER_PROBE_LIGHTS; li++) {
+				const scene_light *l = &c->s->lights[li];
+				if (l->kind == SCENE_LIGHT_POINT || l->nverts < 3)
+					continue;
+				n++;
+				cost += render_probe_penumbra(c, l, p) ? RENDER_PENUMBRA_COST : 0;
+			}
+		}
+	c->cost[job] = cost;
+	return 0;
+}
+
+/* Orders tiles by estimated cost, costliest first (ties by position). */
+static int render_cost_cmp(const void *pa, const void *pb, const double *cost)
+{
+	size_t a = *(const size_t *)pa, b = *(const size_t *)pb;
+	if (cost[a] != cost[b])
+		return cost[a] > cost[b] ? -1 : 1;
+	return (a > b) - (a < b);
+}
+
+/* Sorts tile indices by cost with a merge sort (qsort takes no context in C11). */
+static void render_sort_tiles(size_t *ids, size_t *tmp, size_t n, const double *cost)
+{
+	if (n < 2)
+		return;
+	size_t h = n / 2;
+	render_sort_tiles(ids, tmp, h, cost);
+	render_sort_tiles(ids + h, tmp, n - h, cost);
+	size_t i = 0, j = h, k = 0;
+	while (i < h && j < n)
+		tmp[k++] = render_cost_cmp(&ids[j], &ids[i], cost) < 0 ? ids[j++] : ids[i++];
+	while (i < h)
+		tmp[k++] = ids[i++];
+	while (j < n)
+		tmp[k++] = ids[j++];
+	memcpy(ids, tmp, n * sizeof *ids);
+}
+
+/* The order in which threads take the tiles: the costliest first, so that
+ * no long tile is left for one thread at the end (the image does not depend
+ * on it). Returns 0, or a pool error. */
+static int render_order_tiles(render_ctx *c, int nth, size_t ntiles)
+{
+	c->order = malloc(ntiles * sizeof *c->order);
+	c->cost = malloc(ntiles * sizeof *c->cost);
+	size_t *tmp = malloc(ntiles * sizeof *tmp);
+	int rc = c->order && c->cost && tmp ? 0 : PN_EXIT_RESOURCE;
+	for (size_t k = 0; rc == 0 && k < ntiles; k++)
+		c->order[k] = k;
+	if (rc == 0 && nth > 1)
+		rc = pool_run(nth, ntiles, render_estimate_tile, c);
+	if (rc == 0 && nth > 1)
+		render_sort_tiles(c->order, tmp, ntiles, c->cost);
+	free(tmp);
+	return rc;
+}
+
+/* Renders the tile at position `at` of the order: the pool's job function. */
+static int render_tile(void *ctx, int thread, size_t at)
 {
 	render_ctx *c = ctx;
 	render_thread *t = &c->th[thread];
 	const render_opts *o = c->o;
 	if (o->cancel && *o->cancel)
 		return PN_EXIT_INTERRUPTED;
+	size_t job = c->order[at];
 	int tx = (int)(job % (size_t)c->tiles_x), ty = (int)(job / (size_t)c->tiles_x);
 	int x0 = tx * o->tile, y0 = ty * o->tile;
 	int x1 = x0 + o->tile < o->width ? x0 + o->tile : o->width;
@@ -542,7 +651,10 @@ int render_image(const scene *s, const render_opts *o, img **out, render_stats *
 	snprintf(err, errlen, "out of memory");
 	if (c.im && render_threads_new(&c, nth) == 0) {
 		double t1 = render_now(), c1 = render_cpu_now();
-		rc = pool_run(nth, (size_t)c.tiles_x * (size_t)c.tiles_y, render_tile, &c);
+		size_t ntiles = (size_t)c.tiles_x * (size_t)c.tiles_y;
+		rc = render_order_tiles(&c, nth, ntiles);
+		if (rc == 0)
+			rc = pool_run(nth, ntiles, render_tile, &c);
 		st->time_render = render_now() - t1;
 		st->cpu_render = render_cpu_now() - c1;
 		if (rc == PN_EXIT_INTERRUPTED)
@@ -551,6 +663,8 @@ int render_image(const scene *s, const render_opts *o, img **out, render_stats *
 			rc = PN_EXIT_RESOURCE;
 	}
 	render_threads_free(&c, nth, st);
+	free(c.order);
+	free(c.cost);
 	st->tiles = (uint64_t)c.tiles_x * (uint64_t)c.tiles_y;
 	st->samples = (uint64_t)o->width * (uint64_t)o->height * (uint64_t)(o->aa * o->aa);
 	bvh_free(b);
