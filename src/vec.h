@@ -45,14 +45,18 @@ static inline v3 v3_norm(v3 a)
 }
 /* Negation. */
 static inline v3 v3_neg(v3 a) { return v3_make(-a.x, -a.y, -a.z); }
+/* fmin without the call it compiles to: the smaller, or the other of a NaN. */
+static inline double v3_fmin(double a, double b) { return b < a || a != a ? b : a; }
+/* fmax likewise. */
+static inline double v3_fmax(double a, double b) { return b > a || a != a ? b : a; }
 /* Component-wise minimum. */
-static inline v3 v3_min(v3 a, v3 b) { return v3_make(fmin(a.x, b.x), fmin(a.y, b.y), fmin(a.z, b.z)); }
+static inline v3 v3_min(v3 a, v3 b) { return v3_make(v3_fmin(a.x, b.x), v3_fmin(a.y, b.y), v3_fmin(a.z, b.z)); }
 /* Component-wise maximum. */
-static inline v3 v3_max(v3 a, v3 b) { return v3_make(fmax(a.x, b.x), fmax(a.y, b.y), fmax(a.z, b.z)); }
+static inline v3 v3_max(v3 a, v3 b) { return v3_make(v3_fmax(a.x, b.x), v3_fmax(a.y, b.y), v3_fmax(a.z, b.z)); }
 /* Component i (0, 1, 2) of a. */
 static inline double v3_at(v3 a, int i) { return i == 0 ? a.x : i == 1 ? a.y : a.z; }
 /* Largest absolute component. */
-static inline double v3_maxabs(v3 a) { return fmax(fabs(a.x), fmax(fabs(a.y), fabs(a.z))); }
+static inline double v3_maxabs(v3 a) { return v3_fmax(fabs(a.x), v3_fmax(fabs(a.y), fabs(a.z))); }
 /* True when every component is finite. */
 static inline int v3_finite(v3 a) { return isfinite(a.x) && isfinite(a.y) && isfinite(a.z); }
 
