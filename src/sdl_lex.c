@@ -1335,10 +1335,11 @@ static bool while_endless(const sdl_state *P, const lex_cond *c)
 	return P->syms.stamps == c->stamps && P->syms.drops == c->drops;
 }
 
-/* True when the #for variable is within the loop's range. */
+/* True when the #for variable is within the loop's range, to POV-Ray's
+ * tolerance of 1e-10 (#for (I, 0, 0.3, 0.1) runs for 0.30000000000000004). */
 static bool for_continues(double x, double end, double step)
 {
-	return step > 0 ? x <= end : x >= end;
+	return step > 0 ? x < end + 1e-10 : x > end - 1e-10;
 }
 
 /* #end of a loop: the next iteration, or the end of the loop. */
