@@ -431,14 +431,17 @@ finish: FINISH '{' fin_items '}'            { $$ = $3; } ;
 
 fin_items
 	: %empty                                { $$ = val_texture_none(); }
-	| fin_items IDENT                       { $$ = val_texture_merge($1, val_texture_named(P, val_ident_ref(&$2), &@2, VAL_FINISH)); }
-	| fin_items IDENT subs                  { $$ = val_texture_merge($1, arr_texture(P, val_ident_ref(&$2), $3, &@2, VAL_FINISH)); }
+	| fin_items IDENT                       { $$ = val_texture_merge($1, val_texture_whole(val_texture_named(P, val_ident_ref(&$2), &@2, VAL_FINISH), TEX_FINISH)); }
+	| fin_items IDENT subs                  { $$ = val_texture_merge($1, val_texture_whole(arr_texture(P, val_ident_ref(&$2), $3, &@2, VAL_FINISH), TEX_FINISH)); }
 	| fin_items DIFFUSE expr                { $$ = val_finish_number(P, $1, TEX_DIFFUSE, &$3, &@3); }
 	| fin_items AMBIENT expr                { $$ = val_finish_number(P, $1, TEX_AMBIENT, &$3, &@3); }
 	| fin_items error                       { $$ = $1; }
 	;
 
-texture: TEXTURE '{' tex_items '}'          { $$ = $3; } ;
+/* As in POV-Ray, a texture is whole: what it leaves out is the default's, so
+ * that on an object it replaces the object's texture (a pigment or a finish
+ * changes only its part); so is a declared finish, within a finish. */
+texture: TEXTURE '{' tex_items '}'          { $$ = val_texture_whole($3, TEX_ALL); } ;
 
 tex_items
 	: %empty                                { $$ = val_texture_none(); }

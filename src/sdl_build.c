@@ -97,8 +97,8 @@ static uint32_t material_of(sdl_state *P, const sdl_tex *t)
 	build_state *b = &P->build;
 	scene_material m;
 	memset(&m, 0, sizeof m);
-	m.diffuse = 0.6f;
-	m.ambient = 0.1f;
+	m.diffuse = TEX_DEFAULT_DIFFUSE;
+	m.ambient = TEX_DEFAULT_AMBIENT;
 	if (t->given & TEX_PIGMENT)
 		memcpy(m.pigment, t->pigment, sizeof m.pigment);
 	if (t->given & TEX_DIFFUSE)

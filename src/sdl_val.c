@@ -772,6 +772,20 @@ sdl_tex val_texture_merge(sdl_tex a, sdl_tex b)
 	return a;
 }
 
+/* t with the parts among parts (val_tex_given bits) it leaves out given POV-Ray's defaults. */
+sdl_tex val_texture_whole(sdl_tex t, unsigned parts)
+{
+	unsigned missing = parts & ~t.given;
+	if (missing & TEX_PIGMENT)
+		memset(t.pigment, 0, sizeof t.pigment);
+	if (missing & TEX_DIFFUSE)
+		t.diffuse = TEX_DEFAULT_DIFFUSE;
+	if (missing & TEX_AMBIENT)
+		t.ambient = TEX_DEFAULT_AMBIENT;
+	t.given |= parts;
+	return t;
+}
+
 /* A pigment from a colour value or a declared pigment. */
 sdl_tex val_pigment(sdl_state *P, const sdl_value *v, const diag_loc *at)
 {

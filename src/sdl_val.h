@@ -36,6 +36,12 @@ typedef enum val_type {
 
 /* Which parts of a texture are given. */
 enum val_tex_given { TEX_PIGMENT = 1u << 0, TEX_DIFFUSE = 1u << 1, TEX_AMBIENT = 1u << 2 };
+#define TEX_FINISH (TEX_DIFFUSE | TEX_AMBIENT)
+#define TEX_ALL (TEX_PIGMENT | TEX_FINISH)
+
+/* POV-Ray's default texture: pigment black, finish diffuse 0.6 ambient 0.1. */
+#define TEX_DEFAULT_DIFFUSE 0.6f
+#define TEX_DEFAULT_AMBIENT 0.1f
 
 /* A texture or a part of one (a pigment, a finish): only the given parts count. */
 typedef struct sdl_tex {
@@ -175,6 +181,8 @@ xf val_xf_normal(const xf *t);
 sdl_tex val_texture_none(void);
 /* a with the parts given in b replacing its own. */
 sdl_tex val_texture_merge(sdl_tex a, sdl_tex b);
+/* t with the parts among parts (val_tex_given bits) it leaves out given POV-Ray's defaults. */
+sdl_tex val_texture_whole(sdl_tex t, unsigned parts);
 /* A pigment from a colour value or a declared pigment. */
 sdl_tex val_pigment(struct sdl_state *P, const sdl_value *v, const diag_loc *at);
 /* The declared pigment, finish or texture s (kind: VAL_FINISH, VAL_TEXTURE). */
