@@ -737,7 +737,7 @@ sdl_obj *obj_light(sdl_state *P, const sdl_value *centre, const diag_loc *centre
 	bool ok = val_to_v3(P, centre, centre_at, "the position of the light", &c);
 	ok = val_to_rgb(P, colour, colour_at, "the light", rgb) && ok;
 	bool area = mods && (mods->given & (1u << OBJ_MOD_AREA));
-	if (!ok || (!area && !point_light_ok(P, mods)))
+	if (!ok || (mods && mods->area_failed) || (!area && !point_light_ok(P, mods)))
 		goto done;
 	if (mods && (mods->given & (1u << OBJ_MOD_TWO_SIDED))) {
 		ERR(P, &mods->at[OBJ_MOD_TWO_SIDED], "'two_sided' applies to polygon_light (area lights emit from both faces)");
@@ -1010,7 +1010,7 @@ obj_mods *obj_mods_number(sdl_state *P, obj_mods *m, int which, const sdl_value 
 		m->tess = (int)n;
 		break;
 	case OBJ_MOD_ADAPTIVE:
-		if (!val_to_int(P, v, at, "adaptive", 0, 100, &n))
+		if (!val_to_int_trunc(P, v, at, "adaptive", 0, 100, &n))
 			return m;
 		m->adaptive = (int)n;
 		break;
@@ -1042,12 +1042,14 @@ obj_mods *obj_mods_area(sdl_state *P, obj_mods *m, const sdl_value *args, const 
 		return m;
 	bool ok = val_to_v3(P, &args[0], &at[0], "the first axis of the area light", &a1);
 	ok = val_to_v3(P, &args[1], &at[1], "the second axis of the area light", &a2) && ok;
-	ok = val_to_int(P, &args[2], &at[2], "the first size of the area light", 1, OBJ_MAX_GRID, &n1) && ok;
-	ok = val_to_int(P, &args[3], &at[3], "the second size of the area light", 1, OBJ_MAX_GRID, &n2) && ok;
-	if (!ok)
-		return m;
-	if (!(v3_len(v3_cross(a1, a2)) > 0)) {
+	ok = val_to_int_trunc(P, &args[2], &at[2], "the first size of the area light", 1, OBJ_MAX_GRID, &n1) && ok;
+	ok = val_to_int_trunc(P, &args[3], &at[3], "the second size of the area light", 1, OBJ_MAX_GRID, &n2) && ok;
+	if (ok && !(v3_len(v3_cross(a1, a2)) > 0)) {
 		ERR(P, kw, "the axes of the area light are parallel or zero: it has no area");
+		ok = false;
+	}
+	if (!ok) {
+		m->area_failed = true;
 		return m;
 	}
 	m->axis1 = a1, m->axis2 = a2;

@@ -47,6 +47,7 @@ typedef struct obj_mods {
 	v3 axis1, axis2;        /* area_light */
 	int n1, n2, adaptive;
 	double fade_distance, fade_power;
+	bool area_failed;       /* an area_light with an error (reported): the light is left out */
 } obj_mods;
 
 /* Kinds of list. */

@@ -534,6 +534,21 @@ bool val_to_int(sdl_state *P, const sdl_value *v, const diag_loc *at, const char
 	return true;
 }
 
+/* Conversion to an integer from lo to hi after dropping the fraction, as POV-Ray's (int). */
+bool val_to_int_trunc(sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, long lo, long hi,
+		      long *out)
+{
+	double x;
+	if (!val_to_float(P, v, at, what, &x))
+		return false;
+	if (!(trunc(x) >= (double)lo && trunc(x) <= (double)hi)) {
+		ERR(P, at, "expected a number from %ld to %ld (its fraction dropped) for %s, got %g", lo, hi, what, x);
+		return false;
+	}
+	*out = (long)trunc(x);
+	return true;
+}
+
 /* Conversion to a 3-vector (a float promotes to all three components). */
 bool val_to_v3(sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, v3 *out)
 {

@@ -154,6 +154,9 @@ sdl_value val_str(struct sdl_state *P, const sdl_value *f, const sdl_value *l, c
  * they report "expected ..." at at and return false (silently for VAL_ERROR). */
 bool val_to_float(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, double *out);
 bool val_to_int(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, long lo, long hi, long *out);
+/* The same for a count that POV-Ray reads with its fraction dropped (towards 0). */
+bool val_to_int_trunc(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, long lo, long hi,
+		      long *out);
 bool val_to_v3(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, v3 *out);
 bool val_to_rgb(struct sdl_state *P, const sdl_value *v, const diag_loc *at, const char *what, float out[3]);
 /* True unless v is a colour with a filter or transmit, which is reported. */
