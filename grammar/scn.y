@@ -137,7 +137,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %type <list> points faces mlist
 %type <mods> mods light_mods
 %type <xfm> xform xf_items
-%type <fn> sweep_opts
+%type <fn> sweep_opts opt_semi
 %type <tex> pigment finish texture pig_body pig_mods fin_items tex_items
 %type <cam> cam_items cam_named
 %type <arr> array
@@ -154,7 +154,7 @@ start: directive                          { GIVE_BACK(); lex_done(P); } ;
 
 directive
 	: START_SCENE scene
-	| START_DECLARE decl_name '=' expr opt_semi { sym_declare_value(P, $2, &@2, &$4, &@4); }
+	| START_DECLARE decl_name '=' expr opt_semi { lex_declare_end(P, &$4, &@4, $5); sym_declare_value(P, $2, &@2, &$4, &@4); }
 	| START_DECLARE decl_name '=' object        { sym_declare_object(P, $2, &@2, $4); }
 	| START_DECLARE decl_name '=' pigment       { sym_declare_texture(P, $2, &@2, &$4, VAL_PIGMENT); }
 	| START_DECLARE decl_name '=' finish        { sym_declare_texture(P, $2, &@2, &$4, VAL_FINISH); }
@@ -163,7 +163,7 @@ directive
 	| START_DECLARE decl_name '=' CAMERA '{' cam_items '}' { sym_declare_camera(P, $2, &@2, $6); }
 	| START_DECLARE decl_name '=' CAMERA '{' cam_named '}' { sym_declare_camera(P, $2, &@2, $6); }
 	| START_DECLARE decl_name '=' array opt_semi { sym_declare_array(P, $2, &@2, $4); }
-	| START_DECLARE decl_name elem_subs '=' expr opt_semi { arr_set_value(P, $2, $3, &$5, &@2); }
+	| START_DECLARE decl_name elem_subs '=' expr opt_semi { lex_declare_end(P, &$5, &@5, $6); arr_set_value(P, $2, $3, &$5, &@2); }
 	| START_DECLARE decl_name elem_subs '=' object   { arr_set_object(P, $2, $3, $5, &@2); }
 	| START_DECLARE decl_name elem_subs '=' pigment  { arr_set_texture(P, $2, $3, &$5, VAL_PIGMENT, &@2); }
 	| START_DECLARE decl_name elem_subs '=' finish   { arr_set_texture(P, $2, $3, &$5, VAL_FINISH, &@2); }
@@ -177,7 +177,7 @@ directive
 	| START_FOR '(' IDENT ',' expr ',' expr ')' { lex_for(P, $3.sym, &@3, &$5, &@5, &$7, &@7, NULL, NULL); }
 	| START_FOR '(' IDENT ',' expr ',' expr ',' expr ')' { lex_for(P, $3.sym, &@3, &$5, &@5, &$7, &@7, &$9, &@9); }
 	| START_STRING sexpr                    { lex_string_arg(P, &$2, &@2); }
-	| START_VERSION expr opt_semi           { lex_version(P, &$2, &@2); }
+	| START_VERSION expr opt_semi           { lex_version(P, &$2, &@2, $3); }
 	| START_MACRO IDENT '(' ')'             { lex_macro_header(P, $2.sym, &@2); }
 	| START_MACRO IDENT '(' mparams ')'     { lex_macro_header(P, $2.sym, &@2); }
 	| START_ARGS '(' ')'
@@ -233,7 +233,8 @@ marg
 decl_name: IDENT                          { $$ = lex_declaring(P, $1.sym); } ;
 elem_subs: subs                           { $$ = $1; lex_declaring(P, NULL); } ;
 
-opt_semi: %empty | ';' ;
+/* 1 when the ';' is there. */
+opt_semi: %empty { $$ = 0; } | ';' { $$ = 1; } ;
 opt_comma: %empty | ',' ;
 
 scene

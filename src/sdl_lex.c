@@ -2161,11 +2161,30 @@ void lex_string_arg(sdl_state *P, const sdl_value *v, const diag_loc *at)
 }
 
 /* #version: sets what the constant version reads (penumbra has one language). */
-void lex_version(sdl_state *P, const sdl_value *v, const diag_loc *at)
+void lex_version(sdl_state *P, const sdl_value *v, const diag_loc *at, bool semi)
 {
 	double x;
-	if (val_to_float(P, v, at, "#version", &x))
-		P->version = x;
+	if (!val_to_float(P, v, at, "#version", &x))
+		return;
+	P->version = x;
+	if (!semi)
+		diag_warning(&P->diag, at, "#version needs a ';' after its number in POV-Ray");
+}
+
+/* The end of #declare Name = v: POV-Ray (3.5 and later) needs the ';' after
+ * a float, vector or colour, where it would otherwise read on (an error). */
+void lex_declare_end(sdl_state *P, const sdl_value *v, const diag_loc *at, bool semi)
+{
+	static const char *const kinds[] = { [VAL_FLOAT] = "float", [VAL_VECTOR] = "vector",
+					     [VAL_COLOUR] = "colour" };
+	if (semi || v->type > VAL_COLOUR || !kinds[v->type])
+		return;
+	const diag_loc *e = &P->diag.last_error; /* once, not again at each pass of a loop */
+	if (e->src && at->src && e->src->file == at->src->file && e->first_line == at->first_line &&
+	    e->first_column == at->first_column)
+		return;
+	diag_error(&P->diag, at, PN_EXIT_SCENE, "a ';' must end the declaration of a %s, as in POV-Ray",
+		   kinds[v->type]);
 }
 
 /* A parameter of the #macro being defined (one given twice is an error). */

@@ -187,7 +187,9 @@ void lex_for(struct sdl_state *P, struct sym *var, const diag_loc *var_at, const
 	     const sdl_value *step, const diag_loc *step_at);
 void lex_string_arg(struct sdl_state *P, const sdl_value *v, const diag_loc *at);
 sdl_value lex_string_name(struct sdl_state *P, const sdl_ident *id, const diag_loc *at);
-void lex_version(struct sdl_state *P, const sdl_value *v, const diag_loc *at);
+void lex_version(struct sdl_state *P, const sdl_value *v, const diag_loc *at, bool semi);
+/* The end of #declare Name = v (semi: a ';' followed it). */
+void lex_declare_end(struct sdl_state *P, const sdl_value *v, const diag_loc *at, bool semi);
 /* #macro Name(P1, ...): a parameter, then the name once the header is read. */
 void lex_macro_param(struct sdl_state *P, struct sym *s, const diag_loc *at);
 void lex_macro_header(struct sdl_state *P, struct sym *name, const diag_loc *at);
