@@ -115,7 +115,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %token TRANSLATE "translate" ROTATE "rotate" SCALE "scale" MATRIX "matrix"
 %token TRANSFORM "transform" INVERSE "inverse"
 %token PIGMENT "pigment" FINISH "finish" TEXTURE "texture" COLOR "color"
-%token RGB "rgb" RED "red" GREEN "green" BLUE "blue" DIFFUSE "diffuse" AMBIENT "ambient"
+%token RGB "rgb" RED "red" GREEN "green" BLUE "blue" DIFFUSE "diffuse" AMBIENT "ambient" ALBEDO "albedo"
 %token NO_SHADOW "no_shadow" OPEN "open" TESSELLATION "tessellation"
 %token GLOBAL_SETTINGS "global_settings" ASSUMED_GAMMA "assumed_gamma"
 %token AMBIENT_LIGHT "ambient_light" BACKGROUND "background"
@@ -435,6 +435,8 @@ fin_items
 	| fin_items IDENT                       { $$ = val_texture_merge($1, val_texture_whole(val_texture_named(P, val_ident_ref(&$2), &@2, VAL_FINISH), TEX_FINISH)); }
 	| fin_items IDENT subs                  { $$ = val_texture_merge($1, val_texture_whole(arr_texture(P, val_ident_ref(&$2), $3, &@2, VAL_FINISH), TEX_FINISH)); }
 	| fin_items DIFFUSE expr                { $$ = val_finish_number(P, $1, TEX_DIFFUSE, &$3, &@3); }
+	/* POV-Ray 3.7's albedo scales diffuse by (brilliance + 1) / 2: 1 at brilliance 1. */
+	| fin_items DIFFUSE ALBEDO expr         { $$ = val_finish_number(P, $1, TEX_DIFFUSE, &$4, &@4); }
 	| fin_items AMBIENT expr                { $$ = val_finish_number(P, $1, TEX_AMBIENT, &$3, &@3); }
 	| fin_items error                       { $$ = $1; }
 	;

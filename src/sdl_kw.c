@@ -11,6 +11,7 @@ static const kw_entry keywords[] = {
 	{ "abs", TK_FUNC1, FN_ABS },
 	{ "acos", TK_FUNC1, FN_ACOS },
 	{ "adaptive", TK_ADAPTIVE, 0 },
+	{ "albedo", TK_ALBEDO, 0 },
 	{ "ambient", TK_AMBIENT, 0 },
 	{ "ambient_light", TK_AMBIENT_LIGHT, 0 },
 	{ "angle", TK_ANGLE, 0 },
@@ -138,14 +139,14 @@ static const char *const unsupported[] = {
 	"component", "composite", "confidence", "conserve_energy", "contained_by",
 	"control0", "control1", "coords", "cosh", "count", "crackle", "crand", "cube", "cubic",
 	"cubic_spline", "cubic_wave", "cutaway_textures", "cylindrical", "datetime", "debug",
-	"declare", "default", "defined", "density", "density_file", "density_map", "dents", "df3",
-	"difference", "dispersion", "dispersion_samples", "dist_exp",
+	"declare", "default", "defined", "density", "density_file", "density_map", "dents",
+	"deprecated", "df3", "difference", "dispersion", "dispersion_samples", "dist_exp",
 	"distance", "div", "double_illuminate", "eccentricity", "else", "elseif", "emission", "end",
 	"error", "error_bound", "evaluate", "expand_thresholds", "exponent", "exterior", "extinction",
 	"facets", "fade_color", "fade_colour", "falloff", "falloff_angle", "fclose", "file_exists",
 	"filter", "final_clock", "final_frame", "fisheye", "flatness", "flip", "focal_point", "fog",
 	"fog_alt", "fog_offset", "fog_type", "fopen", "for", "form", "frame_number", "frequency",
-	"fresnel", "function", "gather", "gif", "global_lights", "gradient", "granite", "gray",
+	"fresnel", "function", "gamma", "gather", "gif", "global_lights", "gradient", "granite", "gray",
 	"gray_threshold", "height_field", "hexagon", "hf_gray_16", "hierarchy", "hollow",
 	"hypercomplex", "if", "ifdef", "iff", "ifndef", "image_map", "image_pattern",
 	"importance", "include", "inside", "inside_point", "inside_vector", "interior",
@@ -266,7 +267,7 @@ int kw_is_directive_name(const char *name)
 const char *const *kw_all(size_t *n)
 {
 	static const char *const names[] = {
-		"abs", "acos", "adaptive", "ambient", "ambient_light", "angle", "area_light", "array", "asin",
+		"abs", "acos", "adaptive", "albedo", "ambient", "ambient_light", "angle", "area_light", "array", "asin",
 		"assumed_gamma", "atan", "atan2", "background", "blue", "box", "camera", "ceil", "circular",
 		"color", "colour", "concat", "cone", "cos", "cylinder", "degrees", "diffuse", "dimension_size", "dimensions", "direction",
 		"disc", "exp", "face_indices", "fade_distance", "fade_power", "false", "file", "finish",
@@ -309,7 +310,7 @@ static const char *const mesh2_words[] = { "vertex_vectors", "normal_vectors", "
 static const char *const light_words[] = { "area_light", "adaptive", "jitter", "circular",
 	"orient", "fade_distance", "fade_power", "two_sided", "color", "colour", "rgb", XFORMS };
 static const char *const pigment_words[] = { "color", "colour", "rgb", XFORMS };
-static const char *const finish_words[] = { "diffuse", "ambient" };
+static const char *const finish_words[] = { "diffuse", "ambient", "albedo" };
 static const char *const texture_words[] = { "pigment", "finish", XFORMS };
 static const char *const transform_words[] = { XFORMS, "inverse" };
 static const char *const global_words[] = { "assumed_gamma", "ambient_light", "tessellation" };
