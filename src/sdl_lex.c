@@ -1894,6 +1894,40 @@ static char *include_candidate(sdl_state *P, const char *name, size_t k, bool *d
 	return NULL;
 }
 
+/* True when the include file lib, as #include would find it, declares name
+ * (a line "#declare name ="): for the message about an undeclared name. */
+bool lex_include_declares(sdl_state *P, const char *lib, const char *name)
+{
+	char *path = NULL, *text = NULL;
+	size_t len = 0, n = strlen(name);
+	struct stat st;
+	int err = ENOENT;
+	bool done = !L_OF(P)->top;
+	for (size_t k = 0; err == ENOENT && !done; k++) {
+		free(path);
+		path = include_candidate(P, lib, k, &done);
+		if (path)
+			err = read_whole(path, &text, &len, &st);
+	}
+	free(path);
+	bool found = false;
+	for (const char *p = text; !err && p && !found; ) {
+		const char *end = memchr(p, '\n', len - (size_t)(p - text));
+		const char *q = p;
+		while (q < text + len && (*q == ' ' || *q == '\t'))
+			q++;
+		if ((size_t)(text + len - q) > 9 + n && memcmp(q, "#declare ", 9) == 0 && memcmp(q + 9, name, n) == 0) {
+			q += 9 + n;
+			while (q < text + len && (*q == ' ' || *q == '\t'))
+				q++;
+			found = q < text + len && *q == '=';
+		}
+		p = end ? end + 1 : NULL;
+	}
+	free(text);
+	return found;
+}
+
 /* True when the file with identity st is already being read (an include cycle). */
 static bool being_read(sdl_state *P, const struct stat *st)
 {

@@ -188,6 +188,8 @@ void lex_for(struct sdl_state *P, struct sym *var, const diag_loc *var_at, const
 void lex_string_arg(struct sdl_state *P, const sdl_value *v, const diag_loc *at);
 sdl_value lex_string_name(struct sdl_state *P, const sdl_ident *id, const diag_loc *at);
 void lex_version(struct sdl_state *P, const sdl_value *v, const diag_loc *at, bool semi);
+/* True when the include file lib, as #include finds it, declares name. */
+bool lex_include_declares(struct sdl_state *P, const char *lib, const char *name);
 /* The end of #declare Name = v (semi: a ';' followed it). */
 void lex_declare_end(struct sdl_state *P, const sdl_value *v, const diag_loc *at, bool semi);
 /* #macro Name(P1, ...): a parameter, then the name once the header is read. */

@@ -6,6 +6,7 @@
 
 #include "scn.h"
 #include "sdl_kw.h"
+#include "sdl_lex.h"
 #include "sdl_obj.h"
 #include "sdl_state.h"
 #include "sdl_sym.h"
@@ -100,6 +101,11 @@ sdl_value val_named(sdl_state *P, sym *s, const diag_loc *at)
 	}
 	if (P->lex.include_failed)
 		return val_error(); /* most likely declared in the file that could not be read */
+	if (lex_include_declares(P, "colors.inc", s->name)) {
+		ERR(P, at, "undeclared identifier '%s' (colors.inc declares it: #include \"colors.inc\" before it)",
+		    s->name);
+		return val_error();
+	}
 	const char *names[4096];
 	size_t n = sym_names(&P->syms, names, sizeof names / sizeof names[0]);
 	const char *best = diag_closest(s->name, names, n);
