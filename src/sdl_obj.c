@@ -727,6 +727,21 @@ static sdl_obj *light_new(sdl_state *P, scene_light_kind kind, const float colou
 	return o;
 }
 
+/* POV-Ray's checks of orient: it makes the light circular, and wants equal sizes. */
+static void orient_check(sdl_state *P, scene_light *l, const obj_mods *m)
+{
+	if (!l->orient)
+		return;
+	if (!l->circular) {
+		diag_warning(&P->diag, &m->at[OBJ_MOD_ORIENT], "orient applies to circular area lights: "
+			     "this one is made circular, as POV-Ray does");
+		l->circular = true;
+	}
+	if (l->n1 != l->n2)
+		diag_warning(&P->diag, &m->at[OBJ_MOD_ORIENT], "with orient, POV-Ray wants the two sizes of the "
+			     "area light equal (%d and %d)", l->n1, l->n2);
+}
+
 /* light_source { centre, colour ... }. */
 sdl_obj *obj_light(sdl_state *P, const sdl_value *centre, const diag_loc *centre_at, const sdl_value *colour,
 		   const diag_loc *colour_at, obj_mods *mods, const diag_loc *kw)
@@ -753,6 +768,7 @@ sdl_obj *obj_light(sdl_state *P, const sdl_value *centre, const diag_loc *centre
 		o->light->n1 = mods->n1;
 		o->light->n2 = mods->n2;
 		o->light->two_sided = true;
+		orient_check(P, o->light, mods);
 	}
 done:
 	obj_mods_free(mods);
