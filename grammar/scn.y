@@ -92,7 +92,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %token <val> VECTOR3 "vector"
 %token <str> STRING "string"
 %token <id> IDENT "identifier" CALL "call"
-%token <fn> FUNC1 "function" FUNC2 "two-argument function"
+%token <fn> FUNC1 "function" FUNC2 "two-argument function" FUNCN "function of one or more arguments"
 %token <str> UNSUPPORTED "unsupported keyword"
 %token DIRECTIVE "directive" END_DIRECTIVE "end of directive"
 %token START_SCENE START_DECLARE START_COND START_FOR START_STRING START_VERSION
@@ -121,6 +121,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %token AMBIENT_LIGHT "ambient_light" BACKGROUND "background"
 %token X "x" Y "y" Z "z" MIN "min" MAX "max" CONCAT "concat" STR "str"
 %token ARRAY "array" DIMENSIONS "dimensions" DIMENSION_SIZE "dimension_size"
+%token SELECT "select" VAXIS_ROTATE "vaxis_rotate"
 
 %right '?' ':'
 %left '|'
@@ -132,7 +133,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %precedence RED GREEN BLUE
 %precedence '.'
 
-%type <val> expr aexpr vcomps min_args max_args sexpr cat_args cparts named_colour
+%type <val> expr aexpr vcomps min_args max_args bit_args sexpr cat_args cparts named_colour
 %type <obj> object shape mesh_tris m2_body children
 %type <list> points faces mlist
 %type <mods> mods light_mods
@@ -503,8 +504,12 @@ aexpr
 	| aexpr '.' RED                         { $$ = val_component(P, &$1, 0, &@3); }
 	| aexpr '.' GREEN                       { $$ = val_component(P, &$1, 1, &@3); }
 	| aexpr '.' BLUE                        { $$ = val_component(P, &$1, 2, &@3); }
-	| FUNC1 '(' expr ')'                    { $$ = val_call(P, $1, &$3, NULL, &@1, &@3); }
-	| FUNC2 '(' expr ',' expr ')'           { $$ = val_call(P, $1, &$3, &$5, &@1, &@3); }
+	| FUNC1 '(' expr ')'                    { $$ = val_call(P, $1, &$3, NULL, &@1, &@3, NULL); }
+	| FUNC2 '(' expr ',' expr ')'           { $$ = val_call(P, $1, &$3, &$5, &@1, &@3, &@5); }
+	| FUNCN '(' bit_args ')'                { $$ = $3; }
+	| VAXIS_ROTATE '(' expr ',' expr ',' expr ')' { $$ = val_axis_rotate(P, &$3, &$5, &$7, (diag_loc[]){ @3, @5, @7 }); }
+	| SELECT '(' expr ',' expr ',' expr ')' { $$ = val_select(P, &$3, &$5, &$7, NULL, (diag_loc[]){ @3, @5, @7, @7 }); }
+	| SELECT '(' expr ',' expr ',' expr ',' expr ')' { $$ = val_select(P, &$3, &$5, &$7, &$9, (diag_loc[]){ @3, @5, @7, @9 }); }
 	| MIN '(' min_args ')'                  { $$ = $3; }
 	| MAX '(' max_args ')'                  { $$ = $3; }
 	| CONCAT '(' cat_args ')'               { $$ = $3; }
@@ -535,6 +540,13 @@ min_args
 max_args
 	: expr ',' expr                         { $$ = val_minmax(P, true, &$1, &$3, &@3); }
 	| max_args ',' expr                     { $$ = val_minmax(P, true, &$1, &$3, &@3); }
+	;
+
+/* The arguments of bitwise_and, bitwise_or, bitwise_xor: $<fn>-1 is the
+ * FUNCN token before the '(', the function to fold them with. */
+bit_args
+	: expr                                  { $$ = val_bitwise(P, $<fn>-1, &$1, NULL, &@1); }
+	| bit_args ',' expr                     { $$ = val_bitwise(P, $<fn>-1, &$1, &$3, &@3); }
 	;
 
 cat_args

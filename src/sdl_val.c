@@ -1,5 +1,6 @@
 /* sdl_val.c: values of the scene language and the operations on them. */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -130,12 +131,15 @@ sdl_value val_ident(sdl_state *P, const sdl_ident *id, const diag_loc *at)
 }
 
 /* Reports a call Name(...) of what is no macro: a declared value, a
- * misspelt macro or function, or nothing known. */
+ * misspelt macro or function, or nothing known (val is left out of the
+ * functions suggested: it is too near too many short names). */
 sdl_value val_unknown_call(sdl_state *P, sym *s, const diag_loc *at)
 {
-	static const char *const fns[] = { "abs", "acos", "asin", "atan", "atan2", "ceil", "concat",
-		"cos", "degrees", "exp", "floor", "int", "ln", "log", "max", "min", "mod", "pow",
-		"radians", "sin", "sqrt", "str", "tan", "vcross", "vdot", "vlength", "vnormalize" };
+	static const char *const fns[] = { "abs", "acos", "acosh", "asc", "asin", "asinh", "atan",
+		"atan2", "atanh", "bitwise_and", "bitwise_or", "bitwise_xor", "ceil", "concat", "cos",
+		"cosh", "degrees", "div", "exp", "floor", "int", "ln", "log", "max", "min", "mod", "pow",
+		"radians", "select", "sin", "sinh", "sqrt", "str", "strcmp", "strlen", "tan", "tanh",
+		"vaxis_rotate", "vcross", "vdot", "vlength", "vnormalize", "vrotate" };
 	enum { NFNS = sizeof fns / sizeof fns[0] };
 	const sym_binding *b = sym_lookup(&P->syms, s);
 	char type[48];
@@ -312,6 +316,13 @@ static sdl_value call_float1(sdl_state *P, int fn, double x, const diag_loc *at,
 	case FN_EXP: return checked(P, val_num(exp(x)), at, "exp");
 	case FN_LN: return x <= 0 ? domain(P, arg_at, "ln of %g, which is not positive", x) : val_num(log(x));
 	case FN_LOG: return x <= 0 ? domain(P, arg_at, "log of %g, which is not positive", x) : val_num(log10(x));
+	case FN_SINH: return checked(P, val_num(sinh(x)), at, "sinh");
+	case FN_COSH: return checked(P, val_num(cosh(x)), at, "cosh");
+	case FN_TANH: return val_num(tanh(x));
+	case FN_ASINH: return val_num(asinh(x));
+	case FN_ACOSH: return x < 1 ? domain(P, arg_at, "acosh of %g, below 1", x) : val_num(acosh(x));
+	case FN_ATANH:
+		return fabs(x) >= 1 ? domain(P, arg_at, "atanh of %g, outside (-1, 1)", x) : val_num(atanh(x));
 	default: return val_num(trunc(x));
 	}
 }
@@ -328,6 +339,10 @@ static sdl_value call_float2(sdl_state *P, int fn, double x, double y, const dia
 		return checked(P, val_num(pow(x, y)), at, "pow");
 	}
 	case FN_ATAN2: return val_num(atan2(x, y));
+	case FN_DIV:
+		if (y == 0)
+			return domain(P, at, "div by zero (of %g)", x);
+		return checked(P, val_num(trunc(x / y)), at, "div");
 	default:
 		if (y == 0)
 			return domain(P, at, "mod by zero (of %g)", x);
@@ -335,38 +350,144 @@ static sdl_value call_float2(sdl_state *P, int fn, double x, double y, const dia
 	}
 }
 
+/* A function of strings: strlen, val, asc (one string) or strcmp (two). */
+static sdl_value call_string(sdl_state *P, int fn, const sdl_value *a, const sdl_value *b, const char *name,
+			     const diag_loc *at, const diag_loc *arg_at, const diag_loc *b_at)
+{
+	const char *s, *t = "";
+	if (!val_to_string(P, a, arg_at, name, &s) || (b && !val_to_string(P, b, b_at, name, &t)))
+		return val_error();
+	if (fn == FN_STRLEN)
+		return val_num((double)strlen(s));
+	if (fn == FN_ASC)
+		return val_num((unsigned char)s[0]);
+	if (fn == FN_VAL)
+		return checked(P, val_num(strtod(s, NULL)), at, "val");
+	while (*s && *s == *t)
+		s++, t++;
+	return val_num((unsigned char)*s - (unsigned char)*t);
+}
+
+/* Rotation by deg degrees about axis k (0 x, 1 y, 2 z), left-handed as in POV-Ray. */
+static xf rotation(int k, double deg)
+{
+	xf t = xf_identity();
+	double a = deg * SDL_PI / 180, c = cos(a), s = sin(a);
+	int i = (k + 1) % 3, j = (k + 2) % 3;
+	t.m[i][i] = c, t.m[i][j] = -s;
+	t.m[j][i] = s, t.m[j][j] = c;
+	return t;
+}
+
+/* The rotation of rotate <d>: about x, then y, then z, in degrees. */
+static xf rotation_xyz(v3 d)
+{
+	xf rx = rotation(0, d.x), ry = rotation(1, d.y), rz = rotation(2, d.z);
+	xf t = xf_then(&rx, &ry);
+	return xf_then(&t, &rz);
+}
+
+/* A function of vectors: vlength, vnormalize, vdot, vcross, vrotate. */
+static sdl_value call_vector(sdl_state *P, int fn, const sdl_value *a, const sdl_value *b, const char *name,
+			     const diag_loc *at, const diag_loc *arg_at, const diag_loc *b_at)
+{
+	v3 u, w = { 0, 0, 0 };
+	if (!val_to_v3(P, a, arg_at, name, &u) || (b && !val_to_v3(P, b, b_at, name, &w)))
+		return val_error();
+	if (fn == FN_VLENGTH)
+		return checked(P, val_num(v3_len(u)), at, "vlength");
+	if (fn == FN_VDOT)
+		return checked(P, val_num(v3_dot(u, w)), at, "vdot");
+	if (fn == FN_VCROSS) {
+		v3 c = v3_cross(u, w);
+		return checked(P, val_vec(c.x, c.y, c.z), at, "vcross");
+	}
+	if (fn == FN_VROTATE) {
+		xf t = rotation_xyz(w);
+		v3 r = xf_dir(&t, u);
+		return checked(P, val_vec(r.x, r.y, r.z), at, "vrotate");
+	}
+	double l = v3_len(u);
+	if (l == 0 || !isfinite(l)) {
+		ERR(P, arg_at, "vnormalize of a zero vector");
+		return val_error();
+	}
+	return val_vec(u.x / l, u.y / l, u.z / l);
+}
+
 /* Calls a one- or two-argument function. */
-sdl_value val_call(sdl_state *P, int fn, const sdl_value *a, const sdl_value *b, const diag_loc *at, const diag_loc *arg_at)
+sdl_value val_call(sdl_state *P, int fn, const sdl_value *a, const sdl_value *b, const diag_loc *at, const diag_loc *arg_at,
+		   const diag_loc *b_at)
 {
 	static const char *const names[] = { "abs", "sqrt", "sin", "cos", "tan", "asin", "acos", "atan",
 		"floor", "ceil", "radians", "degrees", "vlength", "vnormalize", "exp", "ln", "log", "int",
-		"pow", "atan2", "mod", "vdot", "vcross" };
+		"pow", "atan2", "mod", "vdot", "vcross", "sinh", "cosh", "tanh", "asinh", "acosh", "atanh",
+		"strlen", "val", "asc", "div", "vrotate", "strcmp" };
 	const char *name = names[fn];
 	if (a->type == VAL_ERROR || (b && b->type == VAL_ERROR))
 		return val_error();
-	if (fn == FN_VLENGTH || fn == FN_VNORMALIZE || fn == FN_VDOT || fn == FN_VCROSS) {
-		v3 u, w = { 0, 0, 0 };
-		if (!val_to_v3(P, a, arg_at, name, &u) || (b && !val_to_v3(P, b, arg_at, name, &w)))
-			return val_error();
-		if (fn == FN_VLENGTH)
-			return checked(P, val_num(v3_len(u)), at, "vlength");
-		if (fn == FN_VDOT)
-			return checked(P, val_num(v3_dot(u, w)), at, "vdot");
-		if (fn == FN_VCROSS) {
-			v3 c = v3_cross(u, w);
-			return checked(P, val_vec(c.x, c.y, c.z), at, "vcross");
-		}
-		double l = v3_len(u);
-		if (l == 0 || !isfinite(l)) {
-			ERR(P, arg_at, "vnormalize of a zero vector");
-			return val_error();
-		}
-		return val_vec(u.x / l, u.y / l, u.z / l);
-	}
+	if (fn == FN_VLENGTH || fn == FN_VNORMALIZE || fn == FN_VDOT || fn == FN_VCROSS || fn == FN_VROTATE)
+		return call_vector(P, fn, a, b, name, at, arg_at, b_at);
+	if (fn == FN_STRLEN || fn == FN_VAL || fn == FN_ASC || fn == FN_STRCMP)
+		return call_string(P, fn, a, b, name, at, arg_at, b_at);
 	double x, y = 0;
-	if (!val_to_float(P, a, arg_at, name, &x) || (b && !val_to_float(P, b, arg_at, name, &y)))
+	if (!val_to_float(P, a, arg_at, name, &x) || (b && !val_to_float(P, b, b_at, name, &y)))
 		return val_error();
 	return b ? call_float2(P, fn, x, y, at) : call_float1(P, fn, x, at, arg_at);
+}
+
+/* vaxis_rotate(v, axis, degrees): v turned about the axis, as rotate turns it
+ * (POV-Ray's sense: about +z, +x goes to +y); at[i] is argument i's place. */
+sdl_value val_axis_rotate(sdl_state *P, const sdl_value *v, const sdl_value *axis, const sdl_value *deg,
+			  const diag_loc at[3])
+{
+	v3 u, k;
+	double d;
+	if (v->type == VAL_ERROR || axis->type == VAL_ERROR || deg->type == VAL_ERROR)
+		return val_error();
+	if (!val_to_v3(P, v, &at[0], "vaxis_rotate", &u) || !val_to_v3(P, axis, &at[1], "vaxis_rotate", &k)
+	    || !val_to_float(P, deg, &at[2], "vaxis_rotate", &d))
+		return val_error();
+	double l = v3_len(k);
+	if (l == 0 || !isfinite(l)) {
+		ERR(P, &at[1], "vaxis_rotate about a zero axis");
+		return val_error();
+	}
+	k = v3_scale(k, 1 / l);
+	double a = d * SDL_PI / 180, c = cos(a), s = sin(a);
+	v3 r = v3_add(v3_add(v3_scale(u, c), v3_scale(v3_cross(k, u), s)), v3_scale(k, v3_dot(k, u) * (1 - c)));
+	return checked(P, val_vec(r.x, r.y, r.z), &at[0], "vaxis_rotate");
+}
+
+/* select(a, b, c [, d]): b when a < 0, else c (with d: c when a = 0, d when
+ * a > 0); at[i] is argument i's place. */
+sdl_value val_select(sdl_state *P, const sdl_value *a, const sdl_value *b, const sdl_value *c,
+		     const sdl_value *d, const diag_loc at[4])
+{
+	double x[4];
+	const sdl_value *v[4] = { a, b, c, d };
+	for (int i = 0; i < 4; i++)
+		if (v[i] && !val_to_float(P, v[i], &at[i], "select", &x[i]))
+			return val_error();
+	return val_num(x[0] < 0 ? x[1] : !d || x[0] == 0 ? x[2] : x[3]);
+}
+
+/* bitwise_and, bitwise_or or bitwise_xor (fn) of a and b, as ints (their
+ * fractions dropped, as POV-Ray's (int)); a NULL b gives a as an int. */
+sdl_value val_bitwise(sdl_state *P, int fn, const sdl_value *a, const sdl_value *b, const diag_loc *at)
+{
+	const char *name = fn == FN_BITWISE_AND ? "bitwise_and" : fn == FN_BITWISE_OR ? "bitwise_or" : "bitwise_xor";
+	long x, y = 0;
+	if (a->type == VAL_ERROR || (b && b->type == VAL_ERROR))
+		return val_error();
+	if (!val_to_int_trunc(P, a, at, name, INT32_MIN, INT32_MAX, &x)
+	    || (b && !val_to_int_trunc(P, b, at, name, INT32_MIN, INT32_MAX, &y)))
+		return val_error();
+	if (!b)
+		return val_num((double)x);
+	uint32_t p = (uint32_t)x, q = (uint32_t)y;
+	uint32_t r = fn == FN_BITWISE_AND ? p & q : fn == FN_BITWISE_OR ? p | q : p ^ q;
+	return val_num((double)(int32_t)r);
 }
 
 /* min or max of a and b. */
@@ -621,27 +742,13 @@ xf *val_translate(sdl_state *P, const sdl_value *v, const diag_loc *at)
 	return xf_new(P, t);
 }
 
-/* Rotation by deg degrees about axis k (0 x, 1 y, 2 z), left-handed as in POV-Ray. */
-static xf rotation(int k, double deg)
-{
-	xf t = xf_identity();
-	double a = deg * SDL_PI / 180, c = cos(a), s = sin(a);
-	int i = (k + 1) % 3, j = (k + 2) % 3;
-	t.m[i][i] = c, t.m[i][j] = -s;
-	t.m[j][i] = s, t.m[j][j] = c;
-	return t;
-}
-
 /* rotate <x, y, z>: about x, then y, then z, in degrees. */
 xf *val_rotate(sdl_state *P, const sdl_value *v, const diag_loc *at)
 {
 	v3 d;
 	if (!val_to_v3(P, v, at, "rotate", &d))
 		return NULL;
-	xf rx = rotation(0, d.x), ry = rotation(1, d.y), rz = rotation(2, d.z);
-	xf t = xf_then(&rx, &ry);
-	t = xf_then(&t, &rz);
-	return xf_new(P, t);
+	return xf_new(P, rotation_xyz(d));
 }
 
 /* scale V (a zero factor becomes 1 with a warning, as in POV-Ray). */

@@ -80,11 +80,14 @@ static inline struct sym *val_ident_ref(const sdl_ident *id)
 	return id->ref ? id->ref : id->sym;
 }
 
-/* Function identifiers carried by FUNC1 / FUNC2 tokens. */
+/* Function identifiers carried by FUNC1 / FUNC2 / FUNCN tokens. */
 enum val_func {
 	FN_ABS, FN_SQRT, FN_SIN, FN_COS, FN_TAN, FN_ASIN, FN_ACOS, FN_ATAN, FN_FLOOR, FN_CEIL,
 	FN_RADIANS, FN_DEGREES, FN_VLENGTH, FN_VNORMALIZE, FN_EXP, FN_LN, FN_LOG, FN_INT,
-	FN_POW, FN_ATAN2, FN_MOD, FN_VDOT, FN_VCROSS
+	FN_POW, FN_ATAN2, FN_MOD, FN_VDOT, FN_VCROSS,
+	FN_SINH, FN_COSH, FN_TANH, FN_ASINH, FN_ACOSH, FN_ATANH, FN_STRLEN, FN_VAL, FN_ASC,
+	FN_DIV, FN_VROTATE, FN_STRCMP,
+	FN_BITWISE_AND, FN_BITWISE_OR, FN_BITWISE_XOR
 };
 
 /* Name of a value type, for messages ("a float", "a 2-component vector"). */
@@ -130,8 +133,19 @@ sdl_value val_binary(struct sdl_state *P, int op, const sdl_value *a, const sdl_
 sdl_value val_unary(struct sdl_state *P, int op, const sdl_value *a, const diag_loc *at);
 /* cond ? a : b. */
 sdl_value val_choose(struct sdl_state *P, const sdl_value *cond, const diag_loc *at, const sdl_value *a, const sdl_value *b);
-/* Calls a one- or two-argument function (b is NULL for one argument). */
-sdl_value val_call(struct sdl_state *P, int fn, const sdl_value *a, const sdl_value *b, const diag_loc *at, const diag_loc *arg_at);
+/* Calls a one- or two-argument function (b and b_at are NULL for one argument). */
+sdl_value val_call(struct sdl_state *P, int fn, const sdl_value *a, const sdl_value *b, const diag_loc *at, const diag_loc *arg_at,
+		   const diag_loc *b_at);
+/* vaxis_rotate(v, axis, degrees): v turned about the axis, as rotate turns
+ * it; at[i] is argument i's place. */
+sdl_value val_axis_rotate(struct sdl_state *P, const sdl_value *v, const sdl_value *axis, const sdl_value *deg,
+			  const diag_loc at[3]);
+/* select(a, b, c [, d]): b when a < 0, else c (with d: c when a = 0, d when
+ * a > 0); d may be NULL; at[i] is argument i's place. */
+sdl_value val_select(struct sdl_state *P, const sdl_value *a, const sdl_value *b, const sdl_value *c,
+		     const sdl_value *d, const diag_loc at[4]);
+/* bitwise_and, bitwise_or or bitwise_xor (fn) of a and b, as ints; a NULL b gives a as an int. */
+sdl_value val_bitwise(struct sdl_state *P, int fn, const sdl_value *a, const sdl_value *b, const diag_loc *at);
 /* min or max of a and b. */
 sdl_value val_minmax(struct sdl_state *P, bool max, const sdl_value *a, const sdl_value *b, const diag_loc *at);
 /* Component i of a vector or colour (.x .y .z .red .green .blue). */

@@ -111,6 +111,19 @@ grep -E '^[0-9]' "$T/pov.log" >"$T/directives-pov.txt"
 tap_diag "penumbra: $(cat "$T/directives-pen.txt"); POV-Ray: $(cat "$T/directives-pov.txt")"
 tap_check "... and both print the same values" cmp -s "$T/directives-pen.txt" "$T/directives-pov.txt"
 
+# POV-Ray's float and vector functions (vrotate, vaxis_rotate, div, select,
+# the hyperbolic ones, bitwise_*, the string ones): both print the same lines.
+"$PENUMBRA" --check "$data/functions.scn" >/dev/null 2>"$T/functions-pen.txt"
+tap_result $? "functions.scn parses in penumbra"
+cp "$data/functions.scn" "$T/functions.pov"
+pov functions.pov functions.exr
+tap_result $? "functions.scn renders in POV-Ray"
+grep -E '^[0-9]' "$T/pov.log" >"$T/functions-pov.txt"
+cmp -s "$T/functions-pen.txt" "$T/functions-pov.txt" ||
+	tap_diag "$(diff "$T/functions-pen.txt" "$T/functions-pov.txt" | head -10)"
+tap_check "... and both print the same 10 lines" cmp -s "$T/functions-pen.txt" "$T/functions-pov.txt"
+tap_check "... all of them" [ "$(wc -l <"$T/functions-pov.txt")" -eq 10 ]
+
 # The camera lines up: silhouettes lit by ambient light alone come out the
 # same in both renderers, at 16:9 and at another aspect.
 for size in 160x90 120x100; do
