@@ -117,6 +117,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %token PIGMENT "pigment" FINISH "finish" TEXTURE "texture" COLOR "color"
 %token RGB "rgb" RED "red" GREEN "green" BLUE "blue" DIFFUSE "diffuse" AMBIENT "ambient" ALBEDO "albedo"
 %token NO_SHADOW "no_shadow" OPEN "open" TESSELLATION "tessellation"
+%token NO_IMAGE "no_image" HOLLOW "hollow" NO_REFLECTION "no_reflection"
 %token GLOBAL_SETTINGS "global_settings" ASSUMED_GAMMA "assumed_gamma"
 %token AMBIENT_LIGHT "ambient_light" BACKGROUND "background"
 %token X "x" Y "y" Z "z" MIN "min" MAX "max" CONCAT "concat" STR "str"
@@ -370,6 +371,12 @@ mods
 	| mods finish                           { $$ = obj_mods_texture(P, $1, &$2); }
 	| mods texture                          { $$ = obj_mods_texture(P, $1, &$2); }
 	| mods NO_SHADOW                        { $$ = obj_mods_flag(P, $1, OBJ_MOD_NO_SHADOW, &@2); }
+	| mods NO_IMAGE                         { $$ = obj_mods_bool(P, $1, OBJ_MOD_NO_IMAGE, NULL, &@2); }
+	| mods NO_IMAGE aexpr                   { $$ = obj_mods_bool(P, $1, OBJ_MOD_NO_IMAGE, &$3, &@3); }
+	| mods HOLLOW                           { $$ = obj_mods_bool(P, $1, OBJ_MOD_HOLLOW, NULL, &@2); }
+	| mods HOLLOW aexpr                     { $$ = obj_mods_bool(P, $1, OBJ_MOD_HOLLOW, &$3, &@3); }
+	| mods NO_REFLECTION                    { $$ = obj_mods_bool(P, $1, OBJ_MOD_NO_REFLECTION, NULL, &@2); }
+	| mods NO_REFLECTION aexpr              { $$ = obj_mods_bool(P, $1, OBJ_MOD_NO_REFLECTION, &$3, &@3); }
 	| mods OPEN                             { $$ = obj_mods_flag(P, $1, OBJ_MOD_OPEN, &@2); }
 	| mods STURM                            { $$ = obj_mods_flag(P, $1, OBJ_MOD_STURM, &@2); }
 	| mods TESSELLATION expr                { $$ = obj_mods_number(P, $1, OBJ_MOD_TESSELLATION, &$3, &@3); }

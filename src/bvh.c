@@ -363,7 +363,7 @@ static inline int block_hit(const bvh_tri4 *bl, const ray_org *ro, const ray_dir
 }
 
 /* The scene triangle of lane j of block bl. */
-static inline uint32_t lane_tri(const bvh_tri4 *bl, int j) { return bl->id[j] & ~BVH_ID_NO_SHADOW; }
+static inline uint32_t lane_tri(const bvh_tri4 *bl, int j) { return BVH_ID_TRI(bl->id[j]); }
 
 /* The scene vertex indices of the triangle of lane j of block bl, into vi:
  * from the block when it holds them, else from the scene's triangle. */
@@ -450,6 +450,17 @@ static inline int casters(const bvh_tri4 *t)
 	return ~_mm_movemask_ps(_mm_castsi128_ps(_mm_load_si128((const __m128i *)t->id))) & 15;
 #else
 	return bvh_tri4_casters(t);
+#endif
+}
+
+/* Bit mask of the lanes of t that closest-hit rays see (not no_image). */
+static inline int seen(const bvh_tri4 *t)
+{
+#if defined(__SSE2__) && !defined(BVH_SCALAR)
+	__m128i id = _mm_load_si128((const __m128i *)t->id);
+	return ~_mm_movemask_ps(_mm_castsi128_ps(_mm_slli_epi32(id, 1))) & 15;
+#else
+	return bvh_tri4_seen(t);
 #endif
 }
 
@@ -853,7 +864,7 @@ static void leaf_closest(const bvh *b, bvh_ref ref, const ray_org *ro, const ray
 	for (uint32_t i = 0, n = bvh_ref_blocks(ref); i < n; i++, bl++) {
 		f4 t, band;
 		int graze, m = block_hit(bl, ro, rd, c->t, &t, &band, &graze);
-		for (; m; m &= m - 1) {
+		for (m &= seen(bl); m; m &= m - 1) {
 			int j = mask_first(m);
 			float tj = f4_lane(t, j);
 			bool g = graze >> j & 1;

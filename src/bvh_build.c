@@ -610,7 +610,8 @@ static void block_lane(const scene *s, double scale, bool packed, uint32_t tri, 
 		if (packed)
 			bl->verts[j] |= (uint64_t)st->v[k] << (BVH_VERT_BITS * k);
 	}
-	bl->id[j] = tri | (st->flags & SCENE_TRI_NO_SHADOW ? BVH_ID_NO_SHADOW : 0);
+	bl->id[j] = tri | (st->flags & SCENE_TRI_NO_SHADOW ? BVH_ID_NO_SHADOW : 0)
+		    | (st->flags & SCENE_TRI_NO_IMAGE ? BVH_ID_NO_IMAGE : 0);
 }
 
 /* Fills the blocks of a leaf range; returns its reference. */

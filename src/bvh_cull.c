@@ -97,6 +97,7 @@ static bool leaf_cull(const bvh *b, bvh_ref ref, const bvh_plane *planes, int np
 			uint32_t id = bl->id[j];
 			if ((j > 0 && id == bl->id[0]) || (id & BVH_ID_NO_SHADOW))
 				continue; /* a repeated lane, or no shadow */
+			id = BVH_ID_TRI(id);
 			if (!tri_outside(b->s, id, planes, np) && !cull_push(o, id))
 				return false;
 		}

@@ -35,6 +35,10 @@
 #define BVH_SCALE_LIMIT 0x1p32
 /* Flag in bvh_tri4.id: the triangle casts no shadow. */
 #define BVH_ID_NO_SHADOW 0x80000000u
+/* Flag in bvh_tri4.id: the triangle is not seen by closest-hit rays (no_image). */
+#define BVH_ID_NO_IMAGE 0x40000000u
+/* The triangle index of a bvh_tri4.id, without its flags. */
+#define BVH_ID_TRI(id) ((id) & ~(BVH_ID_NO_SHADOW | BVH_ID_NO_IMAGE))
 
 /* A child reference: >= 0 an inner node index; < 0 a leaf whose blocks are
  * described by ~ref: first block << 1 | (number of blocks - 1). */
@@ -258,6 +262,15 @@ static inline int bvh_tri4_casters(const bvh_tri4 *t)
 	int m = 0;
 	for (int i = 0; i < BVH_WIDTH; i++)
 		m |= ((t->id[i] & BVH_ID_NO_SHADOW) == 0) << i;
+	return m;
+}
+
+/* Bit mask of the lanes whose id is seen by closest-hit rays. */
+static inline int bvh_tri4_seen(const bvh_tri4 *t)
+{
+	int m = 0;
+	for (int i = 0; i < BVH_WIDTH; i++)
+		m |= ((t->id[i] & BVH_ID_NO_IMAGE) == 0) << i;
 	return m;
 }
 

@@ -148,12 +148,16 @@ void check_print(const scene *s, FILE *f)
 	put_objects(s, f);
 	fprintf(f, "triangles: %zu\n", s->ntris);
 	fprintf(f, "degenerate triangles skipped: %zu\n", s->degenerate_tris);
-	size_t smooth = 0, no_shadow = 0;
+	size_t smooth = 0, no_shadow = 0, no_image = 0;
 	for (size_t i = 0; i < s->ntris; i++) {
 		smooth += (s->tris[i].flags & SCENE_TRI_SMOOTH) != 0;
 		no_shadow += (s->tris[i].flags & SCENE_TRI_NO_SHADOW) != 0;
+		no_image += (s->tris[i].flags & SCENE_TRI_NO_IMAGE) != 0;
 	}
-	fprintf(f, "smooth: %zu, no_shadow: %zu\n", smooth, no_shadow);
+	fprintf(f, "smooth: %zu, no_shadow: %zu", smooth, no_shadow);
+	if (no_image)
+		fprintf(f, ", no_image: %zu", no_image); /* only then: scenes without it print as before */
+	fputc('\n', f);
 	fprintf(f, "vertices: %zu, normals: %zu\n", s->npos, s->nnrm);
 	put_materials(s, f);
 	fprintf(f, "lights: %zu\n", s->nlights);

@@ -2,7 +2,7 @@
  *
  * The file is written in this order: a header comment, #version, global
  * settings, background, camera, one texture per material, one mesh2 per
- * (material, no_shadow, smooth) class of triangles, and the lights. Numbers are
+ * (material, no_image, no_shadow, smooth) class of triangles, and the lights. Numbers are
  * written with digits enough to read back as the same double (or float),
  * so POV-Ray sees penumbra's geometry and camera bit for bit.
  *
@@ -221,7 +221,8 @@ static uint64_t pov_tri_class(const scene *s, const scene_tri *t)
 {
 	uint64_t smooth = pov_tri_smooth(s, t) ? 1 : 0;
 	uint64_t shadow = t->flags & SCENE_TRI_NO_SHADOW ? 1 : 0;
-	return (uint64_t)t->material << 2 | shadow << 1 | smooth;
+	uint64_t image = t->flags & SCENE_TRI_NO_IMAGE ? 1 : 0;
+	return (uint64_t)t->material << 3 | image << 2 | shadow << 1 | smooth;
 }
 
 /* A triangle with its class, for sorting triangles into meshes. */
@@ -311,6 +312,8 @@ static void pov_write_mesh(pov_out *o, const scene *s, const pov_key *k, size_t 
 	fprintf(o->f, "\ttexture { Penumbra_Texture_%u }\n", t0->material);
 	if (t0->flags & SCENE_TRI_NO_SHADOW)
 		fputs("\tno_shadow\n", o->f);
+	if (t0->flags & SCENE_TRI_NO_IMAGE)
+		fputs("\tno_image\n", o->f);
 	fputs("}\n", o->f);
 	pov_unnumber(b->vmap, b->vused, nv);
 	if (smooth)

@@ -27,7 +27,8 @@ typedef struct scene_material {
 /* Per-triangle flags. */
 enum scene_tri_flags {
 	SCENE_TRI_NO_SHADOW = 1u << 0, /* casts no shadow (no_shadow) */
-	SCENE_TRI_SMOOTH = 1u << 1     /* n[] holds valid shading normal indices */
+	SCENE_TRI_SMOOTH = 1u << 1,    /* n[] holds valid shading normal indices */
+	SCENE_TRI_NO_IMAGE = 1u << 2   /* not seen by the camera, still casts shadows (no_image) */
 };
 
 /* One triangle: indices into the scene's position and normal arrays. */

@@ -19,9 +19,17 @@ typedef struct build_ctx {
 	sdl_tex inherited;   /* texture of the nearest textured ancestor */
 	sdl_tex override;    /* texture of an object { } around this object, replacing its own */
 	bool no_shadow;
+	bool no_image;
+	int image_over;      /* no_image of an object { } around this object, replacing its own: 1 on, -1 off, 0 none */
 	int tess;
 	uint32_t object;     /* index of the top-level object */
 } build_ctx;
+
+/* The scene_tri_flags of the triangles built in context c (but smooth). */
+static uint32_t tri_flags(const build_ctx *c)
+{
+	return (c->no_shadow ? SCENE_TRI_NO_SHADOW : 0) | (c->no_image ? SCENE_TRI_NO_IMAGE : 0);
+}
 
 /* Sets up the builder. */
 void build_init(build_state *b)
@@ -200,7 +208,7 @@ static void append_mesh(sdl_state *P, const mesh_data *d, const build_ctx *c, ui
 		}
 		t->material = mat;
 		t->object = c->object;
-		t->flags = (c->no_shadow ? SCENE_TRI_NO_SHADOW : 0) | (smooth ? SCENE_TRI_SMOOTH : 0);
+		t->flags = tri_flags(c) | (smooth ? SCENE_TRI_SMOOTH : 0);
 	}
 	s->ntris -= d->ntri - kept;
 	b->degenerate += d->degenerate;
@@ -278,7 +286,7 @@ static void build_plane_obj(sdl_state *P, const sdl_obj *o, const build_ctx *c, 
 		}
 		t[i].material = mat;
 		t[i].object = c->object;
-		t[i].flags = c->no_shadow ? SCENE_TRI_NO_SHADOW : 0;
+		t[i].flags = tri_flags(c);
 	}
 	b->nplanes++;
 }
@@ -437,13 +445,17 @@ static void build_obj(sdl_state *P, const sdl_obj *o, const build_ctx *c)
 	sdl_tex own = val_texture_merge(o->tex, c->override);
 	k.override = val_texture_none();
 	k.no_shadow = c->no_shadow || o->no_shadow;
+	int no_image = c->image_over ? c->image_over : o->no_image;
+	k.image_over = 0;
 	if (o->tess)
 		k.tess = o->tess;
 	if (o->kind == OBJ_REF) {
 		k.override = own;
+		k.image_over = no_image; /* as POV-Ray sets it on its copy of the object */
 		build_obj(P, o->ref, &k);
 		return;
 	}
+	k.no_image = c->no_image || no_image > 0;
 	if (own.given)
 		k.inherited = own;
 	if (o->kind == OBJ_UNION)

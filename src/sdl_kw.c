@@ -61,6 +61,7 @@ static const kw_entry keywords[] = {
 	{ "floor", TK_FUNC1, FN_FLOOR },
 	{ "global_settings", TK_GLOBAL_SETTINGS, 0 },
 	{ "green", TK_GREEN, 0 },
+	{ "hollow", TK_HOLLOW, 0 },
 	{ "image_height", TK_CONST, 3 },
 	{ "image_width", TK_CONST, 4 },
 	{ "int", TK_FUNC1, FN_INT },
@@ -81,6 +82,8 @@ static const kw_entry keywords[] = {
 	{ "min", TK_MIN, 0 },
 	{ "mod", TK_FUNC2, FN_MOD },
 	{ "no", TK_CONST, 0 },
+	{ "no_image", TK_NO_IMAGE, 0 },
+	{ "no_reflection", TK_NO_REFLECTION, 0 },
 	{ "no_shadow", TK_NO_SHADOW, 0 },
 	{ "normal_indices", TK_NORMAL_INDICES, 0 },
 	{ "normal_vectors", TK_NORMAL_VECTORS, 0 },
@@ -164,7 +167,7 @@ static const char *const unsupported[] = {
 	"filter", "final_clock", "final_frame", "fisheye", "flatness", "flip", "focal_point", "fog",
 	"fog_alt", "fog_offset", "fog_type", "fopen", "for", "form", "frame_number", "frequency",
 	"fresnel", "function", "gamma", "gather", "gif", "global_lights", "gradient", "granite", "gray",
-	"gray_threshold", "height_field", "hexagon", "hf_gray_16", "hierarchy", "hollow",
+	"gray_threshold", "height_field", "hexagon", "hf_gray_16", "hierarchy",
 	"hypercomplex", "if", "ifdef", "iff", "ifndef", "image_map", "image_pattern",
 	"importance", "include", "inside", "inside_point", "inside_vector", "interior",
 	"interior_texture", "internal", "interpolate", "intersection", "intervals", "ior", "irid",
@@ -175,7 +178,7 @@ static const char *const unsupported[] = {
 	"max_iteration", "max_sample", "max_trace", "max_trace_level", "maximum_reuse", "media",
 	"media_attenuation", "media_interaction", "merge", "mesh_camera", "metallic", "method",
 	"metric", "min_extent", "minimum_reuse", "mm_per_unit", "mortar", "natural_spline",
-	"nearest_count", "no_bump_scale", "no_image", "no_radiosity", "no_reflection",
+	"nearest_count", "no_bump_scale", "no_radiosity",
 	"noise_generator", "normal", "normal_map", "now", "number_of_waves", "octaves", "offset",
 	"omega", "omnimax", "once", "onion", "orientation", "orthographic", "ovus", "panoramic",
 	"parallel", "parametric", "pass_through", "pattern", "pgm", "phase", "phong", "phong_size",
@@ -290,16 +293,16 @@ const char *const *kw_all(size_t *n)
 		"camera", "ceil", "circular", "color", "colour", "concat", "cone", "cos", "cosh",
 		"cylinder", "degrees", "diffuse", "dimension_size", "dimensions", "direction",
 		"disc", "div", "exp", "face_indices", "fade_distance", "fade_power", "false",
-		"file", "finish", "floor", "global_settings", "green", "int", "inverse", "jitter",
-		"light_source", "ln", "location", "log", "look_at", "matrix", "max", "mesh",
-		"mesh2", "min", "mod", "no", "no_shadow", "normal_indices", "normal_vectors",
-		"object", "off", "on", "open", "orient", "perspective", "pi", "pigment", "plane",
-		"polygon", "polygon_light", "pow", "radians", "red", "rgb", "right", "rotate",
-		"scale", "select", "sin", "sinh", "sky", "smooth_triangle", "sphere", "sqrt",
-		"str", "strcmp", "strlen", "tan", "tanh", "tessellation", "texture", "transform",
-		"translate", "triangle", "true", "two_sided", "union", "up", "val", "vaxis_rotate",
-		"vcross", "vdot", "vertex_vectors", "vlength", "vnormalize", "vrotate", "x", "y",
-		"yes", "z",
+		"file", "finish", "floor", "global_settings", "green", "hollow", "int", "inverse",
+		"jitter", "light_source", "ln", "location", "log", "look_at", "matrix", "max",
+		"mesh", "mesh2", "min", "mod", "no", "no_image", "no_reflection", "no_shadow",
+		"normal_indices", "normal_vectors", "object", "off", "on", "open", "orient",
+		"perspective", "pi", "pigment", "plane", "polygon", "polygon_light", "pow",
+		"radians", "red", "rgb", "right", "rotate", "scale", "select", "sin", "sinh",
+		"sky", "smooth_triangle", "sphere", "sqrt", "str", "strcmp", "strlen", "tan",
+		"tanh", "tessellation", "texture", "transform", "translate", "triangle", "true",
+		"two_sided", "union", "up", "val", "vaxis_rotate", "vcross", "vdot",
+		"vertex_vectors", "vlength", "vnormalize", "vrotate", "x", "y", "yes", "z",
 	};
 	*n = N_OF(names);
 	return names;
@@ -314,7 +317,7 @@ const char *const *kw_directives(size_t *n)
 
 /* Words of the object modifiers, shared by several blocks. */
 #define MODS "translate", "rotate", "scale", "matrix", "transform", "pigment", "finish", \
-	"texture", "no_shadow", "open", "tessellation"
+	"texture", "no_shadow", "no_image", "hollow", "no_reflection", "open", "tessellation"
 #define OBJECTS "sphere", "box", "cylinder", "cone", "disc", "plane", "triangle", \
 	"smooth_triangle", "polygon", "mesh", "mesh2", "union", "object", "light_source", \
 	"polygon_light"

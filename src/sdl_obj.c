@@ -664,6 +664,8 @@ sdl_obj *obj_finish(sdl_state *P, sdl_obj *o, obj_mods *mods)
 	apply_common(o, mods);
 	if (mods->given & (1u << OBJ_MOD_NO_SHADOW))
 		o->no_shadow = true;
+	if (mods->given & (1u << OBJ_MOD_NO_IMAGE))
+		o->no_image = mods->no_image ? 1 : -1;
 	if (mods->given & (1u << OBJ_MOD_TESSELLATION))
 		o->tess = mods->tess;
 	if (mods->given & (1u << OBJ_MOD_OPEN)) {
@@ -1009,6 +1011,20 @@ obj_mods *obj_mods_flag(sdl_state *P, obj_mods *m, int flag, const diag_loc *at)
 		m->given |= 1u << flag;
 		m->at[flag] = *at;
 	}
+	return m;
+}
+
+/* Adds a flag with POV-Ray's optional boolean (no_image, hollow,
+ * no_reflection; v NULL when none is written: on). hollow and no_reflection
+ * change nothing without media and reflection: they are only checked. */
+obj_mods *obj_mods_bool(sdl_state *P, obj_mods *m, int flag, const sdl_value *v, const diag_loc *at)
+{
+	static const char *const names[] = { "no_image", "hollow", "no_reflection" };
+	double x = 1;
+	if (v && !val_to_float(P, v, at, names[flag - OBJ_MOD_NO_IMAGE], &x))
+		return m;
+	if ((m = obj_mods_flag(P, m, flag, at)) && flag == OBJ_MOD_NO_IMAGE)
+		m->no_image = x != 0;
 	return m;
 }
 

@@ -33,7 +33,8 @@ typedef enum obj_kind {
 enum obj_mod {
 	OBJ_MOD_NO_SHADOW, OBJ_MOD_OPEN, OBJ_MOD_TESSELLATION, OBJ_MOD_ADAPTIVE,
 	OBJ_MOD_FADE_DISTANCE, OBJ_MOD_FADE_POWER, OBJ_MOD_JITTER, OBJ_MOD_CIRCULAR,
-	OBJ_MOD_ORIENT, OBJ_MOD_TWO_SIDED, OBJ_MOD_AREA, OBJ_MOD_STURM, OBJ_MOD_COUNT
+	OBJ_MOD_ORIENT, OBJ_MOD_TWO_SIDED, OBJ_MOD_AREA, OBJ_MOD_STURM, OBJ_MOD_NO_IMAGE,
+	OBJ_MOD_HOLLOW, OBJ_MOD_NO_REFLECTION, OBJ_MOD_COUNT
 };
 
 /* The modifiers written in one object or light, in order. */
@@ -48,6 +49,7 @@ typedef struct obj_mods {
 	int n1, n2, adaptive;
 	double fade_distance, fade_power;
 	bool area_failed;       /* an area_light with an error (reported): the light is left out */
+	bool no_image;          /* the value of the last no_image written */
 } obj_mods;
 
 /* Kinds of list. */
@@ -83,6 +85,7 @@ typedef struct sdl_obj {
 	bool has_xf;
 	sdl_tex tex;
 	bool no_shadow, open;
+	int no_image;           /* no_image written: 1 on, -1 off; 0 not written */
 	int tess;               /* tessellation resolution, 0: inherited */
 	v3 p[6];                /* shape points and directions (see obj_shape) */
 	double r[2];            /* radii, plane distance, prism heights */
@@ -162,6 +165,9 @@ void obj_list_free(obj_list *l);
 obj_mods *obj_mods_transform(struct sdl_state *P, obj_mods *m, xf *t);
 obj_mods *obj_mods_texture(struct sdl_state *P, obj_mods *m, const sdl_tex *t);
 obj_mods *obj_mods_flag(struct sdl_state *P, obj_mods *m, int flag, const diag_loc *at);
+/* Adds a flag with POV-Ray's optional boolean (no_image, hollow, no_reflection;
+ * v NULL when none is written: on). */
+obj_mods *obj_mods_bool(struct sdl_state *P, obj_mods *m, int flag, const sdl_value *v, const diag_loc *at);
 obj_mods *obj_mods_number(struct sdl_state *P, obj_mods *m, int which, const sdl_value *v, const diag_loc *at);
 obj_mods *obj_mods_area(struct sdl_state *P, obj_mods *m, const sdl_value *args, const diag_loc *at, const diag_loc *kw);
 void obj_mods_free(obj_mods *m);

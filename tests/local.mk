@@ -10,6 +10,10 @@ EXTRA_DIST += tests/seeds.sh
 TESTS += tests/no-shadow.sh
 EXTRA_DIST += tests/no-shadow.sh tests/data/no-shadow.scn
 
+# A no_image object is not seen, still casts shadows, and with no_shadow is not there.
+TESTS += tests/no-image.sh
+EXTRA_DIST += tests/no-image.sh tests/data/no-image.scn
+
 # The exact integrator against 16384 stochastic samples on random triangle soups.
 check_PROGRAMS += tests/soup
 TESTS += tests/soup

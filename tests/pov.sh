@@ -124,6 +124,31 @@ cmp -s "$T/functions-pen.txt" "$T/functions-pov.txt" ||
 tap_check "... and both print the same 10 lines" cmp -s "$T/functions-pen.txt" "$T/functions-pov.txt"
 tap_check "... all of them" [ "$(wc -l <"$T/functions-pov.txt")" -eq 10 ]
 
+# no_image: objects the camera does not see cast their shadows. The export
+# (penumbra's triangles, with no_image) renders in POV-Ray as in penumbra,
+# and POV-Ray's render of the scene as written differs only at the shadow
+# edges of the tessellated shapes; without no_image, the image is another.
+W=160 H=90
+pen "$data/no-image.scn" "$T/no-image-pen.exr" --light-model povray
+tap_result $? "no-image.scn renders in penumbra"
+export_pov "$data/no-image.scn" "$T/no-image.pov" --light-model povray
+pov no-image.pov no-image-pov.exr
+tap_result $? "its export renders in POV-Ray"
+tap_check "... without errors or warnings" pov_clean
+over=$(over_of "$T/no-image-pen.exr" "$T/no-image-pov.exr")
+tap_diag "no-image.scn, export: ${over:-?} pixels differ"
+tap_check "no-image.scn: POV-Ray hides and shadows as penumbra does (0 pixels differ)" [ "${over:--1}" -eq 0 ]
+cp "$data/no-image.scn" "$T/no-image-orig.pov"
+pov no-image-orig.pov no-image-orig.exr
+tap_result $? "no-image.scn renders in POV-Ray as it is"
+over=$(over_of "$T/no-image-pen.exr" "$T/no-image-orig.exr")
+sed 's/ no_image off//; s/ no_image//' "$data/no-image.scn" >"$T/seen.scn"
+pen "$T/seen.scn" "$T/seen-pen.exr" --light-model povray
+seen=$(over_of "$T/no-image-pen.exr" "$T/seen-pen.exr")
+tap_diag "no-image.scn as it is: ${over:-?} pixels differ in POV-Ray; without no_image ${seen:-?}"
+tap_check "... and POV-Ray's own render is close to penumbra's (< 100 pixels differ)" [ "${over:-100}" -lt 100 ]
+tap_check "... while without no_image more than 1000 pixels differ" [ "${seen:-0}" -gt 1000 ]
+
 # The camera lines up: silhouettes lit by ambient light alone come out the
 # same in both renderers, at 16:9 and at another aspect.
 for size in 160x90 120x100; do
