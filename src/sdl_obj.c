@@ -303,7 +303,8 @@ static bool planar_polygon(sdl_state *P, v3 *pts, size_t n, const diag_loc *at, 
 	return true;
 }
 
-/* polygon { n, points }: POV-Ray's polygon, closed by repeating its first point. */
+/* polygon { n, points }: POV-Ray's polygon, closed by repeating its first
+ * point; one written open is closed with POV-Ray's warning. */
 sdl_obj *obj_polygon(sdl_state *P, const sdl_value *count, const diag_loc *count_at, obj_list *pts,
 		     obj_mods *mods, const diag_loc *kw)
 {
@@ -326,7 +327,9 @@ sdl_obj *obj_polygon(sdl_state *P, const sdl_value *count, const diag_loc *count
 			ERR(P, kw, "polygons with several outlines (holes) are not supported by penumbra");
 			goto fail;
 		}
-	if (m > 3 && same_point(pts->pts[m - 1], pts->pts[0]))
+	if (!same_point(pts->pts[m - 1], pts->pts[0]))
+		diag_warning(&P->diag, kw, "polygon not closed (its last point is not its first); closing it, as POV-Ray does");
+	else if (m > 3)
 		m--;
 	if (!planar_polygon(P, pts->pts, m, kw, "polygon") || !(o = obj_new(P, OBJ_POLYGON, "polygon", kw))
 	    || !give_mesh(P, o))
