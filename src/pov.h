@@ -42,7 +42,7 @@
  *  - circular maps the grid onto the inscribed ellipse, square shells onto
  *    circles: the points are denser towards the diagonals, so V is not the
  *    visible share of the ellipse's area. orient turns the axes towards p.
- *  - area_illumination on (not in penumbra's language) would instead average
+ *  - area_illumination on (an error in penumbra's language) would instead average
  *    diffuse * C * cos * fade over the grid points.
  *  - n of a smooth triangle is the interpolated normal turned towards the
  *    viewer; penumbra turns it to the side of the geometric normal, so at the

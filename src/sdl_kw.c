@@ -16,6 +16,7 @@ static const kw_entry keywords[] = {
 	{ "ambient", TK_AMBIENT, 0 },
 	{ "ambient_light", TK_AMBIENT_LIGHT, 0 },
 	{ "angle", TK_ANGLE, 0 },
+	{ "area_illumination", TK_AREA_ILLUMINATION, 0 },
 	{ "area_light", TK_AREA_LIGHT, 0 },
 	{ "array", TK_ARRAY, 0 },
 	{ "asc", TK_FUNC1, FN_ASC },
@@ -150,7 +151,7 @@ static const kw_entry keywords[] = {
 static const char *const unsupported[] = {
 	"aa_level", "aa_threshold", "absorption", "accuracy", "adc_bailout", "agate",
 	"agate_turb", "all", "all_intersections", "alpha", "altitude", "always_sample", "aoi",
-	"aperture", "append", "arc_angle", "area_illumination", "ascii",
+	"aperture", "append", "arc_angle", "ascii",
 	"autostop", "average", "b_spline", "bicubic", "bicubic_patch",
 	"black_hole", "blob", "blur_samples", "bokeh",
 	"bounded_by", "boxed", "bozo", "break", "brick", "brick_size", "brightness", "brilliance",
@@ -331,8 +332,8 @@ static const char *const union_words[] = { OBJECTS, MODS };
 static const char *const mesh_words[] = { "triangle", "smooth_triangle", "file", MODS };
 static const char *const mesh2_words[] = { "vertex_vectors", "normal_vectors", "face_indices",
 	"normal_indices", MODS };
-static const char *const light_words[] = { "area_light", "adaptive", "jitter", "circular",
-	"orient", "fade_distance", "fade_power", "two_sided", "color", "colour", "rgb", XFORMS };
+static const char *const light_words[] = { "area_light", "area_illumination", "adaptive", "jitter",
+	"circular", "orient", "fade_distance", "fade_power", "two_sided", "color", "colour", "rgb", XFORMS };
 static const char *const pigment_words[] = { "color", "colour", "rgb", XFORMS };
 static const char *const finish_words[] = { "diffuse", "ambient", "albedo" };
 static const char *const texture_words[] = { "pigment", "finish", XFORMS };

@@ -1031,6 +1031,22 @@ obj_mods *obj_mods_bool(sdl_state *P, obj_mods *m, int flag, const sdl_value *v,
 	return m;
 }
 
+/* area_illumination [Bool] of a light: off is POV-Ray's default, and what
+ * penumbra renders; on (which POV-Ray renders as the sum of each grid point
+ * lighting with its own direction and distance, beyond the exact visible share
+ * of the light) is an error. */
+obj_mods *obj_mods_area_illumination(sdl_state *P, obj_mods *m, const sdl_value *v, const diag_loc *at)
+{
+	double x = 1;
+	if (v && !val_to_float(P, v, at, "area_illumination", &x))
+		return m;
+	if (x != 0)
+		ERR(P, at, "'area_illumination on' is not supported by penumbra: an area light lights a point from its "
+		    "centre, scaled by the exact visible share of the light, as POV-Ray does with area_illumination off "
+		    "(its default)");
+	return m;
+}
+
 /* Adds a modifier with a number (tessellation, adaptive, fade_distance, fade_power). */
 obj_mods *obj_mods_number(sdl_state *P, obj_mods *m, int which, const sdl_value *v, const diag_loc *at)
 {

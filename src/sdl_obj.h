@@ -168,6 +168,9 @@ obj_mods *obj_mods_flag(struct sdl_state *P, obj_mods *m, int flag, const diag_l
 /* Adds a flag with POV-Ray's optional boolean (no_image, hollow, no_reflection;
  * v NULL when none is written: on). */
 obj_mods *obj_mods_bool(struct sdl_state *P, obj_mods *m, int flag, const sdl_value *v, const diag_loc *at);
+/* area_illumination [Bool] of a light: off is POV-Ray's default, and what
+ * penumbra renders; on is an error. */
+obj_mods *obj_mods_area_illumination(struct sdl_state *P, obj_mods *m, const sdl_value *v, const diag_loc *at);
 obj_mods *obj_mods_number(struct sdl_state *P, obj_mods *m, int which, const sdl_value *v, const diag_loc *at);
 obj_mods *obj_mods_area(struct sdl_state *P, obj_mods *m, const sdl_value *args, const diag_loc *at, const diag_loc *kw);
 void obj_mods_free(obj_mods *m);
