@@ -97,23 +97,61 @@ static int topo_ckey_cmp(const void *pa, const void *pb)
 	return (a->c > b->c) - (a->c < b->c);
 }
 
-/* Gives every corner of object ob the lowest corner id at its position. */
+/* The scene vertex of corner c. */
+static uint32_t topo_vertex(const scene *s, size_t c)
+{
+	return s->tris[c / 3].v[c % 3];
+}
+
+/* Gives every corner of object ob the lowest corner id at its position:
+ * over the object's distinct vertex indices, sorted by position (a mesh
+ * has about one sixth as many as corners), when they span a range not much
+ * larger than the corners; else over every corner. */
 static int topo_number_corners(topo *t, const scene_object *ob)
 {
 	const scene *s = t->s;
 	size_t n = 3 * (size_t)ob->ntris, base = 3 * (size_t)ob->first_tri;
-	topo_ckey *k = malloc(n * sizeof *k);
-	if (!k)
+	uint32_t vlo = UINT32_MAX, vhi = 0;
+	for (size_t i = 0; i < n; i++) {
+		uint32_t v = topo_vertex(s, base + i);
+		vlo = v < vlo ? v : vlo, vhi = v > vhi ? v : vhi;
+	}
+	size_t range = (size_t)(vhi - vlo) + 1;
+	bool by_vertex = range <= 4 * n;
+	uint32_t *low = by_vertex ? malloc(range * sizeof *low) : NULL;
+	topo_ckey *k = malloc((by_vertex ? range : n) * sizeof *k);
+	if (!k || (by_vertex && !low)) {
+		free(k), free(low);
 		return -1;
-	for (size_t i = 0; i < n; i++)
-		k[i] = (topo_ckey){ s->pos[s->tris[(base + i) / 3].v[(base + i) % 3]], (uint32_t)(base + i) };
-	qsort(k, n, sizeof *k, topo_ckey_cmp);
-	for (size_t i = 0, first = 0; i < n; i++) {
+	}
+	size_t m = 0;
+	if (by_vertex) {
+		for (size_t v = 0; v < range; v++)
+			low[v] = UINT32_MAX;
+		for (size_t i = 0; i < n; i++) {
+			uint32_t *l = &low[topo_vertex(s, base + i) - vlo];
+			if (*l == UINT32_MAX) {
+				*l = (uint32_t)(base + i);
+				k[m++] = (topo_ckey){ s->pos[topo_vertex(s, base + i)], (uint32_t)(base + i) };
+			}
+		}
+	} else {
+		for (size_t i = 0; i < n; i++)
+			k[m++] = (topo_ckey){ s->pos[topo_vertex(s, base + i)], (uint32_t)(base + i) };
+	}
+	qsort(k, m, sizeof *k, topo_ckey_cmp);
+	for (size_t i = 0, first = 0; i < m; i++) {
 		if (i > 0 && !(k[i].p.x == k[i - 1].p.x && k[i].p.y == k[i - 1].p.y && k[i].p.z == k[i - 1].p.z))
 			first = i;
-		t->corner[k[i].c] = k[first].c;
+		if (by_vertex)
+			low[topo_vertex(s, k[i].c) - vlo] = k[first].c;
+		else
+			t->corner[k[i].c] = k[first].c;
 	}
-	free(k);
+	if (by_vertex)
+		for (size_t i = 0; i < n; i++)
+			t->corner[base + i] = low[topo_vertex(s, base + i) - vlo];
+	free(k), free(low);
 	return 0;
 }
 
@@ -126,24 +164,45 @@ typedef struct topo_dedge {
 	uint8_t k;     /* the edge's index in the triangle */
 } topo_dedge;
 
-/* Orders edge uses by key, forward uses first, then by triangle and edge. */
-static int topo_dedge_cmp(const void *pa, const void *pb)
-{
-	const topo_dedge *a = pa, *b = pb;
-	if (a->key != b->key)
-		return a->key < b->key ? -1 : 1;
-	if (a->back != b->back)
-		return a->back - b->back;
-	if (a->tri != b->tri)
-		return a->tri < b->tri ? -1 : 1;
-	return a->k - b->k;
-}
-
 /* The use of edge k of triangle i (within object ob). */
 static topo_dedge topo_edge_use(const topo *t, const scene_object *ob, uint32_t i, int k)
 {
 	uint64_t a = topo_corner(t, ob->first_tri + i, k), b = topo_corner(t, ob->first_tri + i, (k + 1) % 3);
 	return (topo_dedge){ a < b ? a << 32 | b : b << 32 | a, i, a > b, (uint8_t)k };
+}
+
+/* Digit d of an edge use for the radix sort: 0 its direction, 1 its higher
+ * end's id, 2 its lower end's (ids less base). */
+static uint32_t topo_digit(const topo_dedge *e, int d, uint64_t base)
+{
+	return d == 0 ? e->back : (uint32_t)((d == 1 ? e->key & 0xffffffffu : e->key >> 32) - base);
+}
+
+/* Sorts the edge uses e[0..n) of an object (position ids from base, below
+ * base + n) by key, forward uses first, then by triangle and edge: they come
+ * by triangle and edge, and three stable counting passes (direction, higher
+ * end, lower end) keep that order among equals. Returns 0, -1 when out of memory. */
+static int topo_sort_edges(topo_dedge *e, size_t n, uint64_t base)
+{
+	topo_dedge *tmp = malloc(n * sizeof *tmp);
+	size_t *count = malloc((n + 1) * sizeof *count);
+	if (!tmp || !count) {
+		free(tmp), free(count);
+		return -1;
+	}
+	for (int d = 0; d < 3; d++) {
+		size_t range = d == 0 ? 2 : n;
+		memset(count, 0, (range + 1) * sizeof *count);
+		for (size_t i = 0; i < n; i++)
+			count[topo_digit(&e[i], d, base) + 1]++;
+		for (size_t r = 0; r < range; r++)
+			count[r + 1] += count[r];
+		for (size_t i = 0; i < n; i++)
+			tmp[count[topo_digit(&e[i], d, base)]++] = e[i];
+		memcpy(e, tmp, n * sizeof *e);
+	}
+	free(tmp), free(count);
+	return 0;
 }
 
 /* Links triangle e->tri across its edge e->k to f->tri, when f's casts shadows. */
@@ -239,7 +298,10 @@ static int topo_analyse(topo *t, const scene_object *ob, topo_object *res)
 			hi = v3_max(hi, s->pos[tr->v[k]]);
 		}
 	}
-	qsort(e, ne, sizeof *e, topo_dedge_cmp);
+	if (topo_sort_edges(e, ne, 3 * (uint64_t)ob->first_tri) != 0) {
+		free(e), free(up);
+		return -1;
+	}
 	bool closed = topo_link_edges(t, ob, e, ne, up);
 	free(e);
 	res->lo = lo, res->hi = hi;
