@@ -37,6 +37,26 @@ static uint32_t add_box(scene *s, v3 lo, v3 hi, int skip, bool flip, bool split)
 	return hand_object(s, "mesh", first);
 }
 
+/* A closed box whose 8 vertices lie far apart among unused ones (its
+ * vertex indices span more than four times its corners). */
+static uint32_t add_spread_box(scene *s, v3 lo, v3 hi)
+{
+	static const int f[6][4] = { { 0, 2, 3, 1 }, { 4, 5, 7, 6 }, { 0, 1, 5, 4 },
+				     { 2, 6, 7, 3 }, { 0, 4, 6, 2 }, { 1, 3, 7, 5 } };
+	size_t first = s->ntris;
+	uint32_t v[8];
+	for (int k = 0; k < 8; k++) {
+		v[k] = hand_vertex(s, v3_make(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z));
+		for (int gap = 0; gap < 40; gap++)
+			hand_vertex(s, v3_make(-7, -7, -7));
+	}
+	for (int i = 0; i < 6; i++) {
+		hand_tri(s, v[f[i][0]], v[f[i][1]], v[f[i][2]], 0);
+		hand_tri(s, v[f[i][0]], v[f[i][2]], v[f[i][3]], 0);
+	}
+	return hand_object(s, "mesh", first);
+}
+
 /* True when triangles a and b share the positions of edge k of a. */
 static bool share_edge(const scene *s, uint32_t a, int k, uint32_t b)
 {
@@ -76,6 +96,7 @@ static void test_objects(void)
 	uint32_t split = add_box(&s, v3_make(0, 5, 0), v3_make(2, 6, 1), -1, false, true);
 	uint32_t open = add_box(&s, v3_make(0, 9, 0), v3_make(1, 10, 1), 2, false, false);
 	uint32_t twin = add_box(&s, v3_make(0, 0, 0), v3_make(1, 2, 3), -1, false, false);
+	uint32_t spread = add_spread_box(&s, v3_make(4, 4, 4), v3_make(5, 5, 5));
 	topo *t = topo_new(&s);
 	tap_ok(t != NULL, "an analysis of %zu objects", s.nobjects);
 	if (!t)
@@ -99,6 +120,10 @@ static void test_objects(void)
 	tap_ok(n == 30 - 4 && right, "the open box: all but the 4 edge uses around the hole (%d)", n);
 	n = count_links(t, &s, twin, &right);
 	tap_ok(n == 36 && right, "the twin box links only to its own triangles (%d)", n);
+	const topo_object *g = topo_get(t, spread);
+	n = count_links(t, &s, spread, &right);
+	tap_ok(g && g->kind == TOPO_OUTWARD && n == 36 && right,
+	       "a box whose vertices lie far apart among others is closed and fully linked (%d)", n);
 	double vol = 0;
 	for (uint32_t k = 0; a && k < a->nboxes; k++) {
 		v3 lo = a->boxes[2 * k], hi = a->boxes[2 * k + 1];
