@@ -87,7 +87,12 @@ machine() {
 	cores=$(grep -c '^processor' /proc/cpuinfo 2>/dev/null)
 	mem=$(awk '/^MemTotal/ { printf "%.1f GB", $2 / 1048576 }' /proc/meminfo 2>/dev/null)
 	commit=$(cd "$top" && git rev-parse --short HEAD 2>/dev/null)
-	dirty=$(cd "$top" && git status --porcelain --untracked-files=no 2>/dev/null | grep -q . && echo ", with local changes")
+	# (the files the report writes into its folder are not local changes)
+	rel=$(realpath --relative-to="$top" "$out" 2>/dev/null || echo "$out")
+	dirty=$(cd "$top" && git status --porcelain --untracked-files=no 2>/dev/null | awk -v d="$rel/" '
+		{ p = $NF; f = substr(p, length(d) + 1) }
+		substr(p, 1, length(d)) == d && f !~ /\// && (f ~ /\.(tsv|png)$/ || f == "report.md") { next }
+		{ n++ } END { exit !n }' && echo ", with local changes")
 	echo "- Date: $(date -u '+%Y-%m-%d %H:%M UTC')"
 	echo "- Commit: ${commit:-unknown}${dirty:-}; $("$PENUMBRA" --version 2>/dev/null | head -n 1)"
 	echo "- CPU: ${cpu:-unknown}, $cores logical processors in /proc/cpuinfo, nproc $(nproc 2>/dev/null); memory ${mem:-unknown}"
