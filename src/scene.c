@@ -32,10 +32,8 @@ bool scene_bounds(const scene *s, v3 *lo, v3 *hi)
 	v3 a = s->pos[s->tris[0].v[0]], b = a;
 	for (size_t i = 0; i < s->ntris; i++)
 		for (int k = 0; k < 3; k++) {
-			/* comparisons, not fmin and fmax: those are calls, and this runs over every corner */
-			v3 p = s->pos[s->tris[i].v[k]];
-			a.x = p.x < a.x ? p.x : a.x, a.y = p.y < a.y ? p.y : a.y, a.z = p.z < a.z ? p.z : a.z;
-			b.x = p.x > b.x ? p.x : b.x, b.y = p.y > b.y ? p.y : b.y, b.z = p.z > b.z ? p.z : b.z;
+			a = v3_min(a, s->pos[s->tris[i].v[k]]);
+			b = v3_max(b, s->pos[s->tris[i].v[k]]);
 		}
 	*lo = a;
 	*hi = b;
