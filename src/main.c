@@ -309,6 +309,17 @@ static int main_option(int opt, const char *arg, main_args *a)
 	}
 }
 
+/* The default output name: the scene's base name with .png, in the current directory. */
+static const char *main_default_output(const char *scene_path, char *buf, size_t n)
+{
+	const char *base = strrchr(scene_path, '/');
+	base = base ? base + 1 : scene_path;
+	const char *dot = strrchr(base, '.');
+	int len = dot && dot != base ? (int)(dot - base) : (int)strlen(base);
+	snprintf(buf, n, "%.*s.png", len, base);
+	return buf;
+}
+
 /* True when path names the file of status st (it exists and is that file). */
 static bool main_same_file(const char *path, const struct stat *st)
 {
@@ -317,12 +328,17 @@ static bool main_same_file(const char *path, const struct stat *st)
 }
 
 /* Refuses an output that would overwrite the scene file (a swapped or
- * repeated name on the command line); 0, or the usage exit code. */
+ * repeated name on the command line, or the default output of a scene
+ * whose name ends in .png); 0, or the usage exit code. */
 static int main_check_clobber(const main_args *a)
 {
 	struct stat sst;
 	if (stat(a->scene, &sst) != 0)
 		return 0;
+	char def[4096];
+	if (a->noutputs == 0 && !a->check && !a->export_pov &&
+	    main_same_file(main_default_output(a->scene, def, sizeof def), &sst))
+		return main_usage_error("the default output '%s' is the scene file: name another with -o", def);
 	const char *named[MAIN_MAX_OUTPUTS + 3] = { a->stats_json, a->trace_path, a->export_pov };
 	const char *opt[] = { "--stats-json", "--trace-queries", "--export-pov", "--output" };
 	for (int i = 0; i < a->noutputs; i++)
@@ -467,17 +483,6 @@ static void main_progress_update(void *ctx, size_t done, size_t total)
 	int n = snprintf(line, sizeof line, "\r[%.*s%*s] %3d%%  %.1fs elapsed, ETA %.1fs ", bar,
 			 "========================================", 40 - bar, "", (int)(frac * 100), el, eta);
 	fwrite(line, 1, (size_t)n, stderr);
-}
-
-/* The default output name: the scene's base name with .png, in the current directory. */
-static const char *main_default_output(const char *scene_path, char *buf, size_t n)
-{
-	const char *base = strrchr(scene_path, '/');
-	base = base ? base + 1 : scene_path;
-	const char *dot = strrchr(base, '.');
-	int len = dot && dot != base ? (int)(dot - base) : (int)strlen(base);
-	snprintf(buf, n, "%.*s.png", len, base);
-	return buf;
 }
 
 /* The name under which output `path` is written before the final rename: a

@@ -66,6 +66,13 @@ tap_check "the message names the option and the file" grep -q "^penumbra: --expo
 run 2 "--stats-json onto the scene file by another name" -W 8 -H 8 --stats-json "$T/./keep.scn" "$T/keep.scn"
 run 2 "--trace-queries onto the scene file" -W 8 -H 8 --trace-pixel 1,1 --trace-queries "$T/keep.scn" "$T/keep.scn"
 tap_check "and the scene is left as it was" cmp -s "$scene" "$T/keep.scn"
+# A scene named *.png would be its own default output (its base name with .png, here).
+cp "$scene" "$T/keep.png"
+(cd "$T" && "$PENUMBRA" -W 8 -H 8 keep.png) >"$T/out" 2>"$T/err"
+tap_check "a scene named keep.png without -o is refused (exit 2)" [ $? -eq 2 ]
+tap_check "the message names the default output" grep -q "^penumbra: the default output 'keep.png' is the scene file: name another with -o$" "$T/err"
+tap_check "and that scene is left as it was" cmp -s "$scene" "$T/keep.png"
+run 0 "a scene named keep.png renders with -o" -W 8 -H 8 -o "$T/keep-out.png" "$T/keep.png"
 
 # Input and scene errors.
 run 4 "missing scene file" "$T/nope.scn"
