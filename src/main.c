@@ -729,6 +729,9 @@ static int main_run(main_args *a)
 		scene_free(&s);
 		return rc;
 	}
+	v3 d;
+	if (scene_far_offset(&s, &d)) /* the same picture, with the precision of a scene at the origin */
+		scene_translate(&s, d);
 	rc = main_render(a, &s, tparse, t0);
 	scene_free(&s);
 	return rc;

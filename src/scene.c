@@ -40,6 +40,63 @@ bool scene_bounds(const scene *s, v3 *lo, v3 *hi)
 	return true;
 }
 
+/* Grows the box [*lo, *hi] (empty when *any is false) to hold p. */
+static void scene_box_add(v3 *lo, v3 *hi, bool *any, v3 p)
+{
+	*lo = *any ? v3_min(*lo, p) : p;
+	*hi = *any ? v3_max(*hi, p) : p;
+	*any = true;
+}
+
+/* Bounds of the triangles, the lights and the camera's position; false when
+ * there is none of them. */
+static bool scene_extent(const scene *s, v3 *lo, v3 *hi)
+{
+	bool any = scene_bounds(s, lo, hi);
+	for (size_t i = 0; i < s->nlights; i++) {
+		scene_box_add(lo, hi, &any, s->lights[i].centre);
+		for (size_t k = 0; k < s->lights[i].nverts; k++)
+			scene_box_add(lo, hi, &any, s->lights[i].verts[k]);
+	}
+	if (s->has_camera)
+		scene_box_add(lo, hi, &any, xf_point(&s->camera.transform, s->camera.location));
+	return any;
+}
+
+/* The translation that brings a scene lying far from the origin for its size
+ * (the centre of its extent farther out, along some axis, than the extent's
+ * widest side) to the origin: minus that centre, and true; false when the
+ * scene is near enough as it is, or empty. */
+bool scene_far_offset(const scene *s, v3 *d)
+{
+	v3 lo, hi;
+	if (!scene_extent(s, &lo, &hi))
+		return false;
+	v3 c = v3_scale(v3_add(lo, hi), 0.5);
+	if (!(v3_maxabs(c) > v3_maxabs(v3_sub(hi, lo))))
+		return false;
+	*d = v3_scale(c, -1);
+	return true;
+}
+
+/* Moves every point of the scene by d: vertices, lights and the camera. */
+void scene_translate(scene *s, v3 d)
+{
+	for (size_t i = 0; i < s->npos; i++)
+		s->pos[i] = v3_add(s->pos[i], d);
+	for (size_t i = 0; i < s->nlights; i++) {
+		scene_light *l = &s->lights[i];
+		l->centre = v3_add(l->centre, d);
+		for (size_t k = 0; k < l->nverts; k++)
+			l->verts[k] = v3_add(l->verts[k], d);
+		for (size_t k = 0; l->part_first && k < l->part_first[l->nparts]; k++)
+			l->part_verts[k] = v3_add(l->part_verts[k], d);
+	}
+	s->camera.transform.m[0][3] += d.x;
+	s->camera.transform.m[1][3] += d.y;
+	s->camera.transform.m[2][3] += d.z;
+}
+
 /* Capacity of an array of n elements grown by scene_grow: 0, or a power of two >= 16. */
 static size_t grown_capacity(size_t n)
 {

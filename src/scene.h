@@ -136,6 +136,15 @@ void scene_free(scene *s);
 /* Axis-aligned bounds of all triangle vertices; false when there are none. */
 bool scene_bounds(const scene *s, v3 *lo, v3 *hi);
 
+/* The translation that brings a scene lying far from the origin for its size
+ * to it (minus the centre of its triangles, lights and camera position), and
+ * true; false when it is near enough as it is. Rays and Plücker lines far
+ * from the origin lose the precision that shadows of small objects need. */
+bool scene_far_offset(const scene *s, v3 *d);
+/* Moves every point of the scene by d: vertices, lights and the camera
+ * (directions, normals and the picture are unchanged). */
+void scene_translate(scene *s, v3 d);
+
 /* Builders: each appends to an array of the scene, growing it geometrically,
  * and returns the new element(s), or NULL (SCENE_NONE) when out of memory. */
 v3 *scene_add_positions(scene *s, size_t n);

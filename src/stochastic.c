@@ -176,7 +176,7 @@ static double stoch_object_extent(const scene *s)
 }
 
 /* The scene's magnitude S: the largest absolute coordinate of its triangles
- * (planes aside), lights and camera (1 when there is none). */
+ * (planes aside), lights and camera position (1 when there is none). */
 static double stoch_magnitude(const scene *s)
 {
 	double m = stoch_object_extent(s);
@@ -185,7 +185,7 @@ static double stoch_magnitude(const scene *s)
 		m = fmax(m, stoch_extent(s->lights[i].verts, s->lights[i].nverts));
 	}
 	if (s->has_camera)
-		m = fmax(m, v3_maxabs(s->camera.location));
+		m = fmax(m, v3_maxabs(xf_point(&s->camera.transform, s->camera.location)));
 	return isfinite(m) && m > 1e-300 ? m : 1;
 }
 

@@ -55,12 +55,14 @@ for scn in *.scn; do
 done
 
 # Pairs that render alike: each same/NAME.scn and same/NAME.ref.scn (the
-# same scene written another way, such as without macros) give the same bytes.
+# same scene written another way, such as without macros) give the same bytes,
+# both rendered with the arguments of NAME.args.
 cd "$dir/same" || exit 1
 for ref in *.ref.scn; do
 	name=${ref%.ref.scn}
-	if ! "$PENUMBRA" -q -W 48 -H 32 -o "$T/$name.png" "$name.scn" >"$T/err" 2>&1 ||
-		! "$PENUMBRA" -q -W 48 -H 32 -o "$T/$name.ref.png" "$ref" >>"$T/err" 2>&1; then
+	# shellcheck disable=SC2046
+	if ! "$PENUMBRA" -q $(args "$name") -W 48 -H 32 -o "$T/$name.png" "$name.scn" >"$T/err" 2>&1 ||
+		! "$PENUMBRA" -q $(args "$name") -W 48 -H 32 -o "$T/$name.ref.png" "$ref" >>"$T/err" 2>&1; then
 		tap_diag "$name: $(head -5 "$T/err")"
 		tap_result 1 "same/$name renders"
 	else
