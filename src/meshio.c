@@ -224,6 +224,13 @@ static int rd_fail(mesh_reader *r, int code, const char *fmt, ...)
 	return code;
 }
 
+/* How much of the number just read, from tok to the cursor, a message shows
+ * (at most 40 bytes, "..." following when cut). */
+static int shown_len(const mesh_reader *r, const char *tok)
+{
+	return r->p - tok < 40 ? (int)(r->p - tok) : 40;
+}
+
 /* Reports that the token at the cursor is not what was expected. */
 static int rd_expected(mesh_reader *r, const char *what)
 {
@@ -568,12 +575,15 @@ static int face_emit(mesh_reader *r, size_t n, bool smooth)
 
 /* ---- OBJ ---- */
 
-/* Resolves a 1-based or negative (relative) OBJ index against count items. */
-static int obj_index(mesh_reader *r, long long i, size_t count, const char *what, uint32_t *out)
+/* Resolves a 1-based or negative (relative) OBJ index i, written at tok up
+ * to r->p (named as written: a huge one saturates in i), against count items. */
+static int obj_index(mesh_reader *r, long long i, const char *tok, size_t count, const char *what, uint32_t *out)
 {
 	long long k = i > 0 ? i - 1 : (long long)count + i;
+	int len = shown_len(r, tok);
 	if (i == 0 || k < 0 || (unsigned long long)k >= count)
-		return rd_fail(r, PN_EXIT_INPUT, "%s index %lld out of range (%zu defined so far)", what, i, count);
+		return rd_fail(r, PN_EXIT_INPUT, "%s index %.*s%s out of range (%zu defined so far)", what, len, tok,
+			       r->p - tok > len ? "..." : "", count);
 	*out = (uint32_t)k;
 	return 0;
 }
@@ -583,26 +593,29 @@ static int obj_corner(mesh_reader *r, size_t n, bool *has_nrm)
 {
 	long long i;
 	uint32_t vt;
+	const char *tok = r->p;
 	if (!int_parse(&r->p, &i))
 		return rd_expected(r, "a vertex index");
-	int e = obj_index(r, i, r->m->npos, "vertex", &r->fv[n]);
+	int e = obj_index(r, i, tok, r->m->npos, "vertex", &r->fv[n]);
 	r->fn[n] = SCENE_NONE;
 	if (e || *r->p != '/')
 		return e;
 	r->p++;
 	if (*r->p != '/') {
+		tok = r->p;
 		if (!int_parse(&r->p, &i))
 			return rd_expected(r, "a texture coordinate index");
-		if ((e = obj_index(r, i, r->nvt, "texture coordinate", &vt)))
+		if ((e = obj_index(r, i, tok, r->nvt, "texture coordinate", &vt)))
 			return e;
 		if (*r->p != '/')
 			return 0;
 	}
 	r->p++;
+	tok = r->p;
 	if (!int_parse(&r->p, &i))
 		return rd_expected(r, "a normal index");
 	uint32_t k = 0;
-	if ((e = obj_index(r, i, r->m->nnrm, "normal", &k)))
+	if ((e = obj_index(r, i, tok, r->m->nnrm, "normal", &k)))
 		return e;
 	const v3 *nv = &r->m->nrm[k];
 	if (nv->x != 0 || nv->y != 0 || nv->z != 0)
@@ -773,10 +786,15 @@ static int read_count(mesh_reader *r, const char *what, long long *out)
 	skip_space(r);
 	if (at_end(r))
 		return rd_fail(r, PN_EXIT_INPUT, "truncated: the file ends where %s was expected", what);
+	const char *tok = r->p;
 	if (!int_parse(&r->p, out) || !at_boundary(r))
 		return rd_expected(r, what);
 	if (*out < 0)
 		return rd_fail(r, PN_EXIT_INPUT, "%s is negative: %lld", what, *out);
+	if (*out >= 1ll << 62) { /* int_parse saturated: name it as written */
+		int len = shown_len(r, tok);
+		return rd_fail(r, PN_EXIT_INPUT, "%s is too large: %.*s%s", what, len, tok, r->p - tok > len ? "..." : "");
+	}
 	return 0;
 }
 

@@ -183,6 +183,8 @@ obj-range  | 4 | ^range.scn:2:13: error: cannot load the model: range.obj:5: ver
 ply-faces  | 4 | huge.ply:8: element '"'face'"' count 1000000000000 needs more than the 9 bytes that follow | | hugeply.scn
 ply-verts  | 4 | huge-bin.ply:3: element '"'vertex'"' count 1000000000000 needs more than | | hugebin.scn
 off-faces  | 4 | huge.off:3: vertex count 3 and face count 1000000000000 need more than | | hugeoff.scn
+obj-huge-index | 4 | ^hugeidx.scn:2:13: error: cannot load the model: hugeidx.obj:5: vertex index 99999999999999999999 out of range (3 defined so far) | | hugeidx.scn
+off-huge-index | 4 | ^hugeoffidx.scn:2:13: error: cannot load the model: hugeidx.off:7: a vertex index is too large: 99999999999999999999 | | hugeoffidx.scn
 obj-nan    | 4 | nan.obj:2: a vertex coordinate is not finite | | nanobj.scn
 dev-zero   | 4 | cannot load the model: /dev/zero: cannot read: not a regular file | | devzero.scn
 # Command line and files
