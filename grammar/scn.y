@@ -216,9 +216,11 @@ aitem
 	;
 
 /* The parameters of a #macro, and the arguments of a call. */
-mparams
+mparams: mparam | mparams ',' mparam ;
+
+mparam
 	: IDENT                                 { lex_macro_param(P, $1.sym, &@1); }
-	| mparams ',' IDENT                     { lex_macro_param(P, $3.sym, &@3); }
+	| IDENT IDENT                           { lex_macro_param2(P, $1.sym, &@1, $2.sym, &@2); }
 	;
 
 margs: marg | margs ',' marg ;

@@ -2235,6 +2235,20 @@ void lex_macro_param(sdl_state *P, sym *s, const diag_loc *at)
 	L->params[L->nparams++] = s;
 }
 
+/* Two words where a #macro parameter goes: POV-Ray 3.8's "optional B" (an
+ * error, B kept as a parameter that every call must give) or a missing comma. */
+void lex_macro_param2(sdl_state *P, sym *a, const diag_loc *at_a, sym *b, const diag_loc *at_b)
+{
+	if (strcmp(a->name, "optional") != 0) {
+		lex_macro_param(P, a, at_a);
+		diag_error(&P->diag, at_b, PN_EXIT_SCENE, "unexpected identifier '%s'; expected ')' or ','", b->name);
+		return;
+	}
+	diag_error(&P->diag, at_a, PN_EXIT_SCENE, "optional parameters (POV-Ray 3.8) are not supported by "
+		   "penumbra: each call must give every argument");
+	lex_macro_param(P, b, at_b);
+}
+
 /* The header of a #macro was read: its name. */
 void lex_macro_header(sdl_state *P, sym *name, const diag_loc *at)
 {

@@ -194,6 +194,7 @@ bool lex_include_declares(struct sdl_state *P, const char *lib, const char *name
 void lex_declare_end(struct sdl_state *P, const sdl_value *v, const diag_loc *at, bool semi);
 /* #macro Name(P1, ...): a parameter, then the name once the header is read. */
 void lex_macro_param(struct sdl_state *P, struct sym *s, const diag_loc *at);
+void lex_macro_param2(struct sdl_state *P, struct sym *a, const diag_loc *at_a, struct sym *b, const diag_loc *at_b);
 void lex_macro_header(struct sdl_state *P, struct sym *name, const diag_loc *at);
 /* One argument of a macro call: a value, an object, a texture (kind VAL_PIGMENT, ...). */
 void lex_arg_value(struct sdl_state *P, const sdl_value *v, const diag_loc *at);
