@@ -315,7 +315,7 @@ shape
 	| LATHE '{' sweep_opts expr points mods '}' { $$ = obj_sweep(P, OBJ_LATHE, $3, &@3, NULL, NULL, &$4, &@4, $5, $6, &@1); }
 	| SOR '{' expr points mods '}'          { $$ = obj_sweep(P, OBJ_SOR, 0, &@1, NULL, NULL, &$3, &@3, $4, $5, &@1); }
 	| PRISM '{' sweep_opts expr ',' expr ',' expr points mods '}' { $$ = obj_sweep(P, OBJ_PRISM, $3, &@3, (sdl_value[]){ $4, $6 }, (diag_loc[]){ @4, @6 }, &$8, &@8, $9, $10, &@1); }
-	| MESH '{' mesh_tris mods '}'           { $$ = obj_finish(P, $3, $4); }
+	| MESH '{' mesh_tris mods '}'           { $$ = obj_finish(P, obj_mesh_done(P, $3), $4); }
 	| MESH '{' FILE_KW sexpr mods '}'       { $$ = obj_finish(P, obj_mesh_file(P, &$4, &@4, &@1), $5); }
 	| MESH2 '{' m2_body mods '}'            { $$ = obj_finish(P, obj_mesh2_done(P, $3), $4); }
 	| UNION '{' children mods '}'           { $$ = obj_finish(P, $3, $4); }

@@ -363,6 +363,7 @@ sdl_obj *obj_mesh_triangle(sdl_state *P, sdl_obj *m, const sdl_value *args, cons
 {
 	if (!m)
 		return NULL;
+	m->written = true;
 	sdl_obj t = { .kind = smooth ? OBJ_SMOOTH_TRIANGLE : OBJ_TRIANGLE, .at = at[0] };
 	if (params_failed(P, at, smooth ? 6 : 3) || !tri_shape(P, &t, args, at))
 		return m;
@@ -382,6 +383,18 @@ sdl_obj *obj_mesh_triangle(sdl_state *P, sdl_obj *m, const sdl_value *args, cons
 	}
 	if (mesh_add_tri(m->mesh, v[0], v[1], v[2], smooth ? n : NULL) != 0)
 		sdl_out_of_memory(P, &at[0]);
+	return m;
+}
+
+/* The check at the end of a mesh: it has a triangle, as POV-Ray requires
+ * (one whose triangles all had errors is not reported again). */
+sdl_obj *obj_mesh_done(sdl_state *P, sdl_obj *m)
+{
+	if (m && !m->written) {
+		ERR(P, &m->at, "the mesh has no triangles");
+		obj_release(m);
+		return NULL;
+	}
 	return m;
 }
 
@@ -407,6 +420,10 @@ sdl_obj *obj_mesh_file(sdl_state *P, const sdl_value *name, const diag_loc *name
 	strcpy(path + dl, file);
 	char err[512];
 	int rc = mesh_load(path, o->mesh, err, sizeof err);
+	if (rc == PN_EXIT_OK && o->mesh->ntri == 0) {
+		snprintf(err, sizeof err, "%s: no faces", path);
+		rc = PN_EXIT_INPUT;
+	}
 	free(path);
 	if (rc != PN_EXIT_OK) {
 		diag_error(&P->diag, name_at, rc, "cannot load the model: %s", err);
@@ -540,7 +557,8 @@ sdl_obj *obj_mesh2_section(sdl_state *P, sdl_obj *m, int section, const sdl_valu
 	return m;
 }
 
-/* The checks at the end of a mesh2: it has vertices and faces, and no errors. */
+/* The checks at the end of a mesh2: it has vertices and faces (a triangle at
+ * least, as POV-Ray requires), and no errors. */
 sdl_obj *obj_mesh2_done(sdl_state *P, sdl_obj *m)
 {
 	if (!m)
@@ -558,6 +576,11 @@ sdl_obj *obj_mesh2_done(sdl_state *P, sdl_obj *m)
 		}
 	if ((m->m2_sections & (1 << OBJ_M2_NORMALS)) && !(m->m2_sections & (1 << OBJ_M2_NORMAL_INDICES))) {
 		ERR(P, &m->at, "the mesh2 has normal_vectors but no normal_indices");
+		obj_release(m);
+		return NULL;
+	}
+	if (m->mesh->ntri == 0) { /* face_indices { 0 }: POV-Ray refuses it too */
+		ERR(P, &m->at, "the mesh2 has no triangles");
 		obj_release(m);
 		return NULL;
 	}

@@ -95,6 +95,7 @@ typedef struct sdl_obj {
 	int *ends;              /* prism: where each outline ends in mesh->pos */
 	int nends;
 	int m2_sections;        /* mesh2: sections seen, as 1 << section */
+	bool written;           /* mesh: a triangle was written (one with an error too) */
 	struct sdl_obj **kids;  /* union */
 	size_t nkids, capkids;
 	struct sdl_obj *ref;    /* object { ... } */
@@ -127,6 +128,8 @@ int obj_sweep_opt(int opts, int item);
 /* mesh { triangle ... }: a new empty mesh and one more triangle (args as in obj_shape). */
 sdl_obj *obj_mesh_new(struct sdl_state *P, const char *name, const diag_loc *at);
 sdl_obj *obj_mesh_triangle(struct sdl_state *P, sdl_obj *m, const sdl_value *args, const diag_loc *at, bool smooth);
+/* The check at the end of a mesh: it has a triangle, as POV-Ray requires. */
+sdl_obj *obj_mesh_done(struct sdl_state *P, sdl_obj *m);
 /* mesh { file "name" }: a model file, relative to the scene file. */
 sdl_obj *obj_mesh_file(struct sdl_state *P, const sdl_value *name, const diag_loc *name_at, const diag_loc *kw);
 /* One mesh2 section with its announced count; and the checks at the end. */
