@@ -69,7 +69,7 @@ static int cam_check_input(const scene_camera *sc, char *err, size_t errlen)
 	if ((sc->given & SCENE_CAM_ANGLE) && !(sc->angle > 0 && sc->angle < 180))
 		return cam_fail(err, errlen, "camera angle must be between 0 and 180 degrees (exclusive), not %g",
 				sc->angle);
-	if (cam_parallel(sc->up, sc->direction))
+	if (!look && cam_parallel(sc->up, sc->direction))
 		return cam_fail(err, errlen, "camera up must not be parallel to direction");
 	return 0;
 }
@@ -82,7 +82,10 @@ bool cam_sky_along_view(const scene_camera *sc)
 }
 
 /* Sets c's vectors from look_at as POV-Ray does: direction points at it, right
- * is sky x direction, up is direction x right, lengths and handedness kept. */
+ * is sky x direction, up is direction x right, lengths and handedness kept
+ * (right is negated unless (up x direction) . right > 0, so that an up along
+ * direction, as in "sky z up z" with the default direction, is no error and
+ * leaves right negated, as POV-Ray does). */
 static int cam_look_at(cam *c, const scene_camera *sc, char *err, size_t errlen)
 {
 	double dlen = v3_len(c->dir), ulen = v3_len(c->up), rlen = v3_len(c->right);

@@ -131,6 +131,18 @@ static void check_look_at_sky(void)
 	tap_ok(cam_sky_along_view(&sc), "straight down: sky y is along the view");
 	check_v3(c.right, v3_make(1, 0, 0), 1e-15, "straight down: the default right is kept");
 	check_v3(c.up, v3_make(0, 0, 1), 1e-15, "straight down: up = -y x x = z");
+
+	/* "sky z up z" before look_at, as right-handed scenes write it: up lies
+	 * along the default direction, which look_at replaces; (up x direction)
+	 * . right is 0, not > 0, so right comes out negated, as in POV-Ray */
+	sc = cam_default();
+	sc.location = v3_make(0, -6, 0);
+	sc.look_at = v3_make(0, 0, 0);
+	sc.sky = sc.up = v3_make(0, 0, 1);
+	sc.given = SCENE_CAM_LOCATION | SCENE_CAM_LOOK_AT | SCENE_CAM_SKY | SCENE_CAM_UP;
+	tap_ok(cam_init(&c, &sc, 400, 300, NULL, 0) == 0, "up along direction before look_at initialises");
+	check_v3(c.right, v3_make(4.0 / 3, 0, 0), 1e-15, "up z: right = -(4/3) (z x y) = (4/3) x");
+	check_v3(c.up, v3_make(0, 0, 1), 1e-15, "up z: up along direction x right, |up| kept: z");
 }
 
 /* angle: the direction's length from |right|; the horizontal field of view is
