@@ -1107,6 +1107,18 @@ obj_mods *obj_mods_number(sdl_state *P, obj_mods *m, int which, const sdl_value 
 	return m;
 }
 
+/* Axes of an area_light written after transforms: POV-Ray moves a light's
+ * axes by the transforms that follow area_light only, so the ones before it
+ * (which the light's composed transform will apply) are undone here. */
+static void area_axes_after(const obj_mods *m, v3 *a1, v3 *a2)
+{
+	xf inv;
+	if (!m->has_xf || !val_xf_inverse(&m->m, &inv))
+		return;
+	*a1 = xf_dir(&inv, *a1);
+	*a2 = xf_dir(&inv, *a2);
+}
+
 /* area_light <axis1>, <axis2>, n1, n2. */
 obj_mods *obj_mods_area(sdl_state *P, obj_mods *m, const sdl_value *args, const diag_loc *at, const diag_loc *kw)
 {
@@ -1126,6 +1138,7 @@ obj_mods *obj_mods_area(sdl_state *P, obj_mods *m, const sdl_value *args, const 
 		m->area_failed = true;
 		return m;
 	}
+	area_axes_after(m, &a1, &a2);
 	m->axis1 = a1, m->axis2 = a2;
 	m->n1 = (int)n1, m->n2 = (int)n2;
 	m->given |= 1u << OBJ_MOD_AREA;
