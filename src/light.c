@@ -194,3 +194,36 @@ double light_irradiance_free(const scene_light *l, v3 p, v3 ng, v3 ns)
 	}
 	return fmax(0.0, sign * e);
 }
+
+/* Moves every vertex of l towards its centre along axis2 (axis1 when a1)
+ * by the factor k, keeping its coordinate along the other axis. */
+static void light_squeeze(scene_light *l, bool a1, double k)
+{
+	v3 u = l->axis1, w = l->axis2;
+	double uu = v3_dot(u, u), uw = v3_dot(u, w), ww = v3_dot(w, w), det = uu * ww - uw * uw;
+	for (size_t i = 0; i < l->nverts; i++) {
+		v3 d = v3_sub(l->verts[i], l->centre);
+		double du = v3_dot(d, u), dw = v3_dot(d, w);
+		double a = (ww * du - uw * dw) / det, b = (uu * dw - uw * du) / det;
+		if (a1)
+			a *= k;
+		else
+			b *= k;
+		l->verts[i] = v3_add(l->centre, v3_add(v3_scale(u, a), v3_scale(w, b)));
+	}
+}
+
+/* An area light as POV-Ray's grid samples it (sides of one sample collapsed). */
+int light_pov_grid(scene_light *l)
+{
+	if (l->kind != SCENE_LIGHT_AREA || (l->n1 > 1 && l->n2 > 1))
+		return 0;
+	if (l->n1 == 1 && l->n2 == 1) {
+		free(l->verts);
+		l->verts = NULL, l->nverts = 0;
+		l->kind = SCENE_LIGHT_POINT;
+		return light_make_parts(l);
+	}
+	light_squeeze(l, l->n1 == 1, LIGHT_POV_THIN);
+	return light_make_parts(l);
+}

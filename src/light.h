@@ -19,4 +19,14 @@ bool light_faces(const scene_light *l, v3 p);
  * cos / r^2 for a point light. */
 double light_irradiance_free(const scene_light *l, v3 p, v3 ng, v3 ns);
 
+/* Width kept of an area_light axis of one sample, relative to its length. */
+#define LIGHT_POV_THIN 1e-5
+
+/* Reshapes an area light as POV-Ray's grid samples it: an axis of one sample
+ * (N1 or N2 of 1) has all its samples on the centre line, so it collapses
+ * (to LIGHT_POV_THIN of its length: a line light); with both, the light is a
+ * point light at its centre. Other lights are left alone. Returns 0, or -1
+ * when memory runs out. */
+int light_pov_grid(scene_light *l);
+
 #endif

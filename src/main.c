@@ -15,6 +15,7 @@
 #include "compare.h"
 #include "config.h"
 #include "image.h"
+#include "light.h"
 #include "pool.h"
 #include "pov.h"
 #include "render.h"
@@ -701,6 +702,20 @@ static int main_render(main_args *a, const scene *s, double tparse, double t0)
 	return main_commit_outputs(&st, rc);
 }
 
+/* Under POV-Ray's light model, shapes the area lights as POV-Ray's grids
+ * sample them (light_pov_grid); returns an exit code. */
+static int main_pov_lights(const main_args *a, scene *s)
+{
+	if (a->ro.light_model != RENDER_LIGHT_POVRAY)
+		return PN_EXIT_OK;
+	for (size_t i = 0; i < s->nlights; i++)
+		if (light_pov_grid(&s->lights[i]) != 0) {
+			fprintf(stderr, "penumbra: out of memory\n");
+			return PN_EXIT_RESOURCE;
+		}
+	return PN_EXIT_OK;
+}
+
 /* Parses, renders and writes; returns the exit code. */
 static int main_run(main_args *a)
 {
@@ -732,7 +747,9 @@ static int main_run(main_args *a)
 	v3 d;
 	if (scene_far_offset(&s, &d)) /* the same picture, with the precision of a scene at the origin */
 		scene_translate(&s, d);
-	rc = main_render(a, &s, tparse, t0);
+	rc = main_pov_lights(a, &s);
+	if (rc == PN_EXIT_OK)
+		rc = main_render(a, &s, tparse, t0);
 	scene_free(&s);
 	return rc;
 }

@@ -377,6 +377,13 @@ static int pov_grid(const pov_opts *po, int own)
 	return n < 1 ? 1 : n > POV_MAX_GRID ? POV_MAX_GRID : n;
 }
 
+/* A grid size of an area_light: as pov_grid, but under POV-Ray's light model
+ * a side of one sample stays one (the axis collapsed, as penumbra renders it). */
+static int pov_area_grid(const pov_opts *po, int own)
+{
+	return po->light_model_povray && own == 1 ? 1 : pov_grid(po, own);
+}
+
 /* The size of the scene, for the physical model's fade distance. */
 static double pov_scene_size(const scene *s)
 {
@@ -505,7 +512,7 @@ static void pov_write_parallelogram(pov_out *o, const scene *s, const scene_ligh
 	f.normal = l->normal;
 	if (l->kind == SCENE_LIGHT_AREA) {
 		f.centre = l->centre, f.axis1 = l->axis1, f.axis2 = l->axis2;
-		f.n1 = pov_grid(po, l->n1), f.n2 = pov_grid(po, l->n2);
+		f.n1 = pov_area_grid(po, l->n1), f.n2 = pov_area_grid(po, l->n2);
 	} else {
 		const v3 *v = l->verts;
 		f.centre = v3_scale(v3_add(v3_add(v[0], v[1]), v3_add(v[2], v[3])), 0.25);

@@ -69,7 +69,8 @@
 /* Settings of one export. */
 typedef struct pov_opts {
 	int width, height; /* the image size the camera is set up for (its aspect) */
-	int samples;       /* N > 0: every area light gets an N x N grid; 0: each light's N1 x N2 */
+	int samples;       /* N > 0: every area light gets an N x N grid (a side of 1 stays 1
+			    * with light_model_povray); 0: each light's N1 x N2 */
 	/* true: the lights as written (what penumbra's --light-model povray renders);
 	 * false: the lights rescaled to approximate penumbra's physical model (see pov.c) */
 	bool light_model_povray;

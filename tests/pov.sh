@@ -34,23 +34,6 @@ tap_check "an unwritable path is an output error (exit 5)" [ "$st" -eq 5 ]
 tap_check "... that names the file" grep -q "nodir/box.pov" "$T/export.log"
 tap_check "... and leaves no file" [ ! -e "$T/nodir" ]
 
-if [ -z "$povray" ]; then
-	tap_skip "exported scenes render in POV-Ray" "povray not installed"
-	tap_skip "POV-Ray converges to --light-model povray" "povray not installed"
-	tap_done
-fi
-
-# pov FILE.pov OUT.exr: renders an exported scene in POV-Ray at W x H into a
-# linear EXR, in the test directory (POV-Ray writes only below the current one).
-pov() {
-	(cd "$T" && "$povray" +W"$W" +H"$H" -A +WT2 -D +FE +O"$2" "$1") >"$T/pov.log" 2>&1
-}
-
-# pov_clean: true when POV-Ray's log has neither an error nor a warning.
-pov_clean() {
-	! grep -v 'Warning Stream' "$T/pov.log" | grep -q -i -E 'error|warning'
-}
-
 # pen SCENE OUT.exr ARGS...: renders a scene in penumbra at W x H.
 pen() {
 	scn=$1 out=$2
@@ -70,6 +53,49 @@ over_of() {
 
 # lt A B: true when the number A is below the number B.
 lt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 < b + 0) }'; }
+
+# An area light with a side of one sample is, as POV-Ray samples it, a line
+# light (a point light with both sides 1), under --light-model povray.
+sed 's/<0, 0, 3>, 9, 1/<0, 0, 3e-5>, 9, 9/' "$data/grid-one.scn" >"$T/grid-thin.scn"
+sed 's/<0, 0, 3>, 9, 1/<0, 0, 3>, 9, 9/' "$data/grid-one.scn" >"$T/grid-square.scn"
+sed 's/area_light .*, 9, 1 }/}/' "$data/grid-one.scn" >"$T/grid-point.scn"
+sed 's/9, 1 }/1, 1 }/' "$data/grid-one.scn" >"$T/grid-1x1.scn"
+for name in grid-one grid-thin grid-square grid-point grid-1x1; do
+	scn=$T/$name.scn
+	[ "$name" = grid-one ] && scn=$data/grid-one.scn
+	pen "$scn" "$T/$name.png" --light-model povray || tap_diag "$name: $(head -3 "$T/pen.log")"
+done
+thin=$(diff_of "$T/grid-one.png" "$T/grid-thin.png" rmse)
+square=$(diff_of "$T/grid-one.png" "$T/grid-square.png" rmse)
+tap_diag "grid-one.scn: rmse ${thin:-?} from a line light, ${square:-?} from the square"
+tap_check "a 9 x 1 area light renders as a line light (rmse < 0.001)" lt "${thin:-1}" 0.001
+tap_check "... not as the square its axes span (rmse > 0.004)" lt 0.004 "${square:-0}"
+tap_check "a 1 x 1 area light renders as a point light at its centre" cmp -s "$T/grid-1x1.png" "$T/grid-point.png"
+pen "$data/grid-one.scn" "$T/grid-phys.png"
+pen "$T/grid-square.scn" "$T/grid-phys-square.png"
+tap_check "... while the physical model keeps the square" cmp -s "$T/grid-phys.png" "$T/grid-phys-square.png"
+export_pov "$data/grid-one.scn" "$T/grid-one17.pov" --light-model povray --pov-samples 17
+tap_check "--pov-samples 17 keeps a side of 1 under --light-model povray" grep -q ', 17, 1$' "$T/grid-one17.pov"
+export_pov "$data/grid-one.scn" "$T/grid-one-phys17.pov" --pov-samples 17
+tap_check "... and makes it 17 x 17 for the physical model's square" grep -q ', 17, 17$' "$T/grid-one-phys17.pov"
+
+if [ -z "$povray" ]; then
+	tap_skip "exported scenes render in POV-Ray" "povray not installed"
+	tap_skip "POV-Ray converges to --light-model povray" "povray not installed"
+	tap_done
+fi
+
+# pov FILE.pov OUT.exr: renders an exported scene in POV-Ray at W x H into a
+# linear EXR, in the test directory (POV-Ray writes only below the current one).
+pov() {
+	(cd "$T" && "$povray" +W"$W" +H"$H" -A +WT2 -D +FE +O"$2" "$1") >"$T/pov.log" 2>&1
+}
+
+# pov_clean: true when POV-Ray's log has neither an error nor a warning.
+pov_clean() {
+	! grep -v 'Warning Stream' "$T/pov.log" | grep -q -i -E 'error|warning'
+}
+
 
 # Every scene of scenes/ exports and renders in POV-Ray without an error (at
 # a tiny size: for the large meshes the time goes into POV-Ray's parse).
