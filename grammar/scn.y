@@ -101,6 +101,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 
 %token CAMERA "camera" LOCATION "location" LOOK_AT "look_at" UP "up" RIGHT "right"
 %token SKY "sky" ANGLE "angle" DIRECTION "direction" PERSPECTIVE "perspective"
+%token ORTHOGRAPHIC "orthographic"
 %token LIGHT_SOURCE "light_source" AREA_LIGHT "area_light" ADAPTIVE "adaptive"
 %token JITTER "jitter" CIRCULAR "circular" ORIENT "orient" FADE_DISTANCE "fade_distance"
 %token FADE_POWER "fade_power" POLYGON_LIGHT "polygon_light" TWO_SIDED "two_sided"
@@ -267,7 +268,8 @@ gs_items
 
 cam_items
 	: %empty                                { $$ = build_camera_new(P); }
-	| cam_items PERSPECTIVE                 { $$ = $1; }
+	| cam_items PERSPECTIVE                 { $$ = build_camera_type(P, $1, false); }
+	| cam_items ORTHOGRAPHIC                { $$ = build_camera_type(P, $1, true); }
 	| cam_items LOCATION expr               { $$ = build_camera_set(P, $1, SCENE_CAM_LOCATION, &$3, &@3); }
 	| cam_items LOOK_AT expr                { $$ = build_camera_set(P, $1, SCENE_CAM_LOOK_AT, &$3, &@3); }
 	| cam_items UP expr                     { $$ = build_camera_set(P, $1, SCENE_CAM_UP, &$3, &@3); }

@@ -1,4 +1,5 @@
-/* camera.c: POV-Ray 3.7's perspective camera. The scene's vectors are combined
+/* camera.c: POV-Ray 3.7's perspective and orthographic cameras (see
+ * cam_ortho_size for the second). The scene's vectors are combined
  * in POV-Ray's fixed order (right, direction, angle, up, sky, location, then
  * look_at, then the camera's transformations), except that right, unless the
  * scene gives it, takes the image's aspect: |right| = width / height, which is
@@ -109,6 +110,24 @@ static int cam_look_at(cam *c, const scene_camera *sc, char *err, size_t errlen)
 	return 0;
 }
 
+/* An orthographic camera's image size, as POV-Ray 3.7 sets it: with angle, or
+ * with neither up nor right given, right and up are scaled by the distance
+ * from location to look_at (POV-Ray's default look_at <0, 0, 1> when not
+ * given) over the direction's length, so that the image spans at look_at what
+ * the perspective camera of the same items would; otherwise right and up are
+ * the image's size as written. */
+static void cam_ortho_size(cam *c, const scene_camera *sc)
+{
+	if (!(sc->given & SCENE_CAM_ANGLE) && (sc->given & (SCENE_CAM_UP | SCENE_CAM_RIGHT)))
+		return;
+	v3 at = sc->given & SCENE_CAM_LOOK_AT ? sc->look_at : v3_make(0, 0, 1);
+	double k = v3_len(v3_sub(at, sc->location)) / v3_len(c->dir);
+	if (k > 0 && isfinite(k)) {
+		c->right = v3_scale(c->right, k);
+		c->up = v3_scale(c->up, k);
+	}
+}
+
 /* True when right, up and direction span space (not within rounding of a plane). */
 static bool cam_spans(const cam *c)
 {
@@ -145,6 +164,9 @@ int cam_init(cam *c, const scene_camera *sc, int width, int height, char *err, s
 				"the range of numbers", sc->angle, v3_len(c->right));
 	if ((sc->given & SCENE_CAM_LOOK_AT) && cam_look_at(c, sc, err, errlen) < 0)
 		return -1;
+	c->ortho = sc->orthographic;
+	if (c->ortho)
+		cam_ortho_size(c, sc);
 	c->org = xf_point(&sc->transform, c->org);
 	c->dir = xf_dir(&sc->transform, c->dir);
 	c->up = xf_dir(&sc->transform, c->up);
@@ -161,6 +183,7 @@ int cam_init(cam *c, const scene_camera *sc, int width, int height, char *err, s
 void cam_ray(const cam *c, double px, double py, v3 *org, v3 *dir)
 {
 	double x = px / c->width - 0.5, y = 0.5 - py / c->height;
-	*org = c->org;
-	*dir = v3_add(c->dir, v3_add(v3_scale(c->right, x), v3_scale(c->up, y)));
+	v3 off = v3_add(v3_scale(c->right, x), v3_scale(c->up, y));
+	*org = c->ortho ? v3_add(c->org, off) : c->org;
+	*dir = c->ortho ? c->dir : v3_add(c->dir, off);
 }

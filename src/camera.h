@@ -1,14 +1,17 @@
-/* camera.h: POV-Ray's perspective camera turned into primary rays [cam_]. */
+/* camera.h: POV-Ray's perspective and orthographic cameras turned into primary rays [cam_]. */
 #ifndef PENUMBRA_CAMERA_H
 #define PENUMBRA_CAMERA_H
 
 #include "scene.h"
 
 /* A ready camera: a ray through image point (px, py) has origin org and
- * direction dir + (px/width - 0.5) * right + (0.5 - py/height) * up. */
+ * direction dir + (px/width - 0.5) * right + (0.5 - py/height) * up; an
+ * orthographic one has origin org + (px/width - 0.5) * right + (0.5 -
+ * py/height) * up and direction dir. */
 typedef struct cam {
 	v3 org, dir, right, up;
 	int width, height;
+	bool ortho;
 } cam;
 
 /* Sets c up from the scene camera for an image of width x height pixels;

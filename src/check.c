@@ -137,6 +137,8 @@ static void put_camera(const scene *s, FILE *f)
 		else
 			put_num(f, c->angle);
 	}
+	if (c->orthographic)
+		fputs(" orthographic", f);
 	if (!is_identity(&c->transform))
 		fputs(" (transformed)", f);
 	fputc('\n', f);

@@ -175,11 +175,13 @@ static void pov_write_camera_source(pov_out *o, const scene_camera *sc)
 }
 
 /* Writes penumbra's primary-ray camera: POV-Ray's perspective camera shoots
- * direction + (x/W - 1/2) right + (1/2 - y/H) up, the same rays as cam_ray. */
+ * direction + (x/W - 1/2) right + (1/2 - y/H) up, the same rays as cam_ray;
+ * its orthographic one, given up and right and no angle, shoots direction
+ * from location + (x/W - 1/2) right + (1/2 - y/H) up, as cam_ray does too. */
 static void pov_write_camera(pov_out *o, const scene *s, const cam *c)
 {
 	pov_write_camera_source(o, &s->camera);
-	fputs("camera {\n\tperspective\n\tlocation ", o->f);
+	fprintf(o->f, "camera {\n\t%s\n\tlocation ", c->ortho ? "orthographic" : "perspective");
 	pov_vec(o, c->org);
 	fputs("\n\tdirection ", o->f);
 	pov_vec(o, c->dir);

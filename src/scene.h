@@ -104,6 +104,7 @@ typedef struct scene_camera {
 	double angle; /* horizontal field of view in degrees, when given */
 	unsigned given; /* scene_camera_given bits */
 	xf transform; /* camera modifiers (translate, rotate, ...), applied last */
+	bool orthographic; /* parallel rays from the image plane through location */
 } scene_camera;
 
 /* The whole scene. Arrays are owned by the scene and freed by scene_free. */

@@ -618,6 +618,15 @@ scene_camera *build_camera_drop(sdl_state *P, scene_camera *c)
 	return NULL;
 }
 
+/* The camera's type keyword: perspective or orthographic (the last one counts). */
+scene_camera *build_camera_type(sdl_state *P, scene_camera *c, bool orthographic)
+{
+	(void)P;
+	if (c)
+		c->orthographic = orthographic;
+	return c;
+}
+
 /* A camera transform (translate, rotate, ...), applied after the camera's own placement. */
 scene_camera *build_camera_transform(sdl_state *P, scene_camera *c, xf *t)
 {

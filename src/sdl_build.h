@@ -49,6 +49,7 @@ void build_add_object(struct sdl_state *P, sdl_obj *o);
 scene_camera *build_camera_new(struct sdl_state *P);
 scene_camera *build_camera_set(struct sdl_state *P, scene_camera *c, unsigned item, const sdl_value *v, const diag_loc *at);
 scene_camera *build_camera_drop(struct sdl_state *P, scene_camera *c);
+scene_camera *build_camera_type(struct sdl_state *P, scene_camera *c, bool orthographic);
 scene_camera *build_camera_transform(struct sdl_state *P, scene_camera *c, xf *t);
 scene_camera *build_camera_named(struct sdl_state *P, scene_camera *c, struct sym *s, const diag_loc *at);
 void build_camera(struct sdl_state *P, scene_camera *c, const diag_loc *at);

@@ -93,6 +93,7 @@ static const kw_entry keywords[] = {
 	{ "on", TK_CONST, 1 },
 	{ "open", TK_OPEN, 0 },
 	{ "orient", TK_ORIENT, 0 },
+	{ "orthographic", TK_ORTHOGRAPHIC, 0 },
 	{ "perspective", TK_PERSPECTIVE, 0 },
 	{ "pi", TK_CONST, 2 },
 	{ "pigment", TK_PIGMENT, 0 },
@@ -181,7 +182,7 @@ static const char *const unsupported[] = {
 	"metric", "min_extent", "minimum_reuse", "mm_per_unit", "mortar", "natural_spline",
 	"nearest_count", "no_bump_scale", "no_radiosity",
 	"noise_generator", "normal", "normal_map", "now", "number_of_waves", "octaves", "offset",
-	"omega", "omnimax", "once", "onion", "orientation", "orthographic", "ovus", "panoramic",
+	"omega", "omnimax", "once", "onion", "orientation", "ovus", "panoramic",
 	"parallel", "parametric", "pass_through", "pattern", "pgm", "phase", "phong", "phong_size",
 	"photons", "pigment_map", "pigment_pattern", "planar", "png", "point_at", "poly", "poly_wave",
 	"polynomial", "pot", "ppm", "precision", "precompute", "premultiplied", "pretrace_end",
@@ -326,7 +327,7 @@ const char *const *kw_directives(size_t *n)
 
 static const char *const top_words[] = { OBJECTS, "camera", "global_settings", "background" };
 static const char *const camera_words[] = { "location", "look_at", "up", "right", "sky", "angle",
-	"direction", "perspective", XFORMS };
+	"direction", "perspective", "orthographic", XFORMS };
 static const char *const object_words[] = { MODS };
 static const char *const union_words[] = { OBJECTS, MODS };
 static const char *const mesh_words[] = { "triangle", "smooth_triangle", "file", MODS };

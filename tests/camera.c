@@ -256,6 +256,36 @@ static void check_degenerate(void)
 	}
 }
 
+/* orthographic: parallel rays from the image plane; without up and right
+ * (or with angle) the image spans at look_at what the perspective camera
+ * would, otherwise right and up are its size, as in POV-Ray. */
+static void check_orthographic(void)
+{
+	scene_camera sc = cam_default();
+	cam c;
+	v3 o, d;
+	sc.orthographic = true;
+	sc.location = v3_make(0, 0, -5);
+	sc.look_at = v3_make(0, 0, 0);
+	sc.given = SCENE_CAM_LOCATION | SCENE_CAM_LOOK_AT;
+	tap_ok(cam_init(&c, &sc, 400, 300, NULL, 0) == 0 && c.ortho, "orthographic initialises");
+	check_v3(c.right, v3_make(20.0 / 3, 0, 0), 1e-14, "orthographic: right = (4/3) * 5 (look_at 5 away)");
+	check_v3(c.up, v3_make(0, 5, 0), 1e-14, "orthographic: up = 5");
+	cam_ray(&c, 0, 0, &o, &d);
+	check_v3(o, v3_make(-10.0 / 3, 2.5, -5), 1e-14, "orthographic: the corner ray starts at the corner");
+	check_v3(d, v3_make(0, 0, 1), 1e-15, "orthographic: ... along direction");
+	sc.angle = 90;
+	sc.given |= SCENE_CAM_ANGLE;
+	cam_init(&c, &sc, 400, 300, NULL, 0);
+	check_v3(c.right, v3_make(10, 0, 0), 1e-14, "orthographic angle 90: right = 2 * 5 * tan 45");
+	sc.right = v3_make(2, 0, 0);
+	sc.up = v3_make(0, 1.5, 0);
+	sc.given = SCENE_CAM_LOCATION | SCENE_CAM_LOOK_AT | SCENE_CAM_RIGHT | SCENE_CAM_UP;
+	cam_init(&c, &sc, 400, 300, NULL, 0);
+	check_v3(c.right, v3_make(2, 0, 0), 1e-15, "orthographic with right and up: right as written");
+	check_v3(c.up, v3_make(0, 1.5, 0), 1e-15, "orthographic with right and up: up as written");
+}
+
 int main(void)
 {
 	check_default();
@@ -266,5 +296,6 @@ int main(void)
 	check_transform();
 	check_far();
 	check_degenerate();
+	check_orthographic();
 	return tap_done();
 }

@@ -187,6 +187,27 @@ for size in 160x90 120x100; do
 	tap_diag "camera.scn at $size: ${over:-?} pixels differ"
 	tap_check "the exported camera lines up with penumbra's at $size" [ "${over:--1}" -eq 0 ]
 done
+
+# The orthographic camera, sized by look_at's distance (alone or with angle)
+# or by right and up: its export lines up pixel for pixel, and POV-Ray's
+# render of the scene as written differs only at the sphere's silhouette (a
+# wrong size or origin differs by thousands of pixels).
+W=160 H=120
+n=0
+for items in "orthographic" "orthographic angle 30" "orthographic right x*4 up y*3"; do
+	n=$((n + 1))
+	sed "s/camera {/camera { $items/; s/angle 40//" "$data/camera.scn" >"$T/ortho$n.pov"
+	export_pov "$T/ortho$n.pov" "$T/ortho$n-export.pov"
+	pov "ortho$n-export.pov" "ortho$n-export.exr"
+	tap_result $? "camera.scn as '$items' exports and renders in POV-Ray"
+	pov "ortho$n.pov" "ortho$n-orig.exr"
+	pen "$T/ortho$n.pov" "$T/ortho$n-pen.exr"
+	over=$(over_of "$T/ortho$n-pen.exr" "$T/ortho$n-export.exr")
+	orig=$(over_of "$T/ortho$n-pen.exr" "$T/ortho$n-orig.exr")
+	tap_diag "camera.scn as '$items': ${over:-?} pixels of the export, ${orig:-?} of the scene differ"
+	tap_check "... the export lines up with penumbra's camera" [ "${over:--1}" -eq 0 ]
+	tap_check "... and POV-Ray frames the scene as penumbra does (< 100 pixels differ)" [ "${orig:-100}" -lt 100 ]
+done
 W=160 H=90
 
 # Tori, lathes (cubic, Bezier, quadratic), a sor and prisms (holes, an
