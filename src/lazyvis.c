@@ -466,9 +466,7 @@ static uint32_t lv_chain_mask(const lv_tree *t, const v3 *v, int nv, int32_t fir
 			      bool *mixed)
 {
 	int cls[SHAFT_POLY_MAX];
-	uint32_t mask = 0;
-	for (int i = 0; i < k; i++)
-		cls[i] = -1;
+	uint32_t mask = 0, known = 1; /* bit i: cls[i] is set */
 	*mixed = false;
 	cls[0] = lv_classify(t, v, nv, 0, t->lines[first].tol);
 	*mixed |= cls[0] == (LV_POS | LV_NEG);
@@ -490,9 +488,10 @@ static uint32_t lv_chain_mask(const lv_tree *t, const v3 *v, int nv, int32_t fir
 		if (!(cls[0] & go))
 			continue;
 		for (int i = 1; i < k; i++) {
-			if (cls[i] < 0) {
+			if (!(known >> i & 1u)) {
 				cls[i] = lv_classify(t, v, nv, i, t->lines[first + i].tol);
 				*mixed |= cls[i] == (LV_POS | LV_NEG);
+				known |= 1u << i;
 			}
 			if (cls[i] & leave)
 				mask |= 1u << (side * (k - 1) + i - 1);
