@@ -119,7 +119,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %token RGB "rgb" RED "red" GREEN "green" BLUE "blue" DIFFUSE "diffuse" AMBIENT "ambient" ALBEDO "albedo"
 %token NO_SHADOW "no_shadow" OPEN "open" TESSELLATION "tessellation"
 %token NO_IMAGE "no_image" HOLLOW "hollow" NO_REFLECTION "no_reflection"
-%token AREA_ILLUMINATION "area_illumination"
+%token AREA_ILLUMINATION "area_illumination" EMISSION "emission"
 %token GLOBAL_SETTINGS "global_settings" ASSUMED_GAMMA "assumed_gamma"
 %token AMBIENT_LIGHT "ambient_light" BACKGROUND "background"
 %token X "x" Y "y" Z "z" MIN "min" MAX "max" CONCAT "concat" STR "str"
@@ -453,6 +453,7 @@ fin_items
 	/* POV-Ray 3.7's albedo scales diffuse by (brilliance + 1) / 2: 1 at brilliance 1. */
 	| fin_items DIFFUSE ALBEDO expr         { $$ = val_finish_number(P, $1, TEX_DIFFUSE, &$4, &@4); }
 	| fin_items AMBIENT expr                { $$ = val_finish_number(P, $1, TEX_AMBIENT, &$3, &@3); }
+	| fin_items EMISSION expr               { $$ = val_finish_emission(P, $1, &$3, &@3); }
 	| fin_items error                       { $$ = $1; }
 	;
 

@@ -68,6 +68,10 @@ static void put_materials(const scene *s, FILE *f)
 		put_num(f, mt->diffuse);
 		fputs(", ambient ", f);
 		put_num(f, mt->ambient);
+		if (mt->emission[0] != 0 || mt->emission[1] != 0 || mt->emission[2] != 0) {
+			fputs(", emission ", f);
+			put_rgb(f, mt->emission);
+		}
 		fprintf(f, " (%zu triangle%s)\n", n, n == 1 ? "" : "s");
 	}
 }

@@ -206,6 +206,10 @@ static void pov_write_materials(pov_out *o, const scene *s)
 		pov_float(o, m->ambient);
 		fputs(" diffuse ", o->f);
 		pov_float(o, m->diffuse);
+		if (m->emission[0] != 0 || m->emission[1] != 0 || m->emission[2] != 0) {
+			fputs(" emission ", o->f);
+			pov_rgb(o, m->emission);
+		}
 		fputs(" }\n}\n", o->f);
 	}
 	if (s->nmaterials)

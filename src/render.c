@@ -345,7 +345,9 @@ static int render_shade_tile(render_ctx *c, render_thread *t, size_t npts)
 	return 0;
 }
 
-/* Adds ambient light and the per-point channels of the tile's hits. */
+/* Adds ambient light and emission (POV-Ray 3.7's finish emission: the
+ * pigment times it, not scaled by ambient_light) and the per-point channels
+ * of the tile's hits. */
 static void render_surface_channels(render_ctx *c, render_thread *t, size_t npts)
 {
 	const scene *s = c->s;
@@ -355,6 +357,7 @@ static void render_surface_channels(render_ctx *c, render_thread *t, size_t npts
 		const scene_material *m = &s->materials[s->tris[p->tri].material];
 		for (int ch = 0; ch < 3; ch++) {
 			a->rgb[ch] += m->pigment[ch] * m->ambient * s->ambient_light[ch];
+			a->rgb[ch] += m->pigment[ch] * m->emission[ch];
 			a->albedo[ch] = m->pigment[ch] * m->diffuse;
 		}
 		a->normal[0] = (float)p->ns.x, a->normal[1] = (float)p->ns.y, a->normal[2] = (float)p->ns.z;

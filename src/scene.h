@@ -22,6 +22,7 @@ typedef struct scene_material {
 	float pigment[3]; /* linear RGB of the pigment (POV-Ray default: black) */
 	float diffuse;    /* finish diffuse (POV-Ray default 0.6) */
 	float ambient;    /* finish ambient (POV-Ray default 0.1) */
+	float emission[3]; /* finish emission: adds emission * pigment, lights aside (default 0) */
 } scene_material;
 
 /* Per-triangle flags. */

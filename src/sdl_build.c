@@ -113,6 +113,8 @@ static uint32_t material_of(sdl_state *P, const sdl_tex *t)
 		m.diffuse = t->diffuse;
 	if (t->given & TEX_AMBIENT)
 		m.ambient = t->ambient;
+	if (t->given & TEX_EMISSION)
+		memcpy(m.emission, t->emission, sizeof m.emission);
 	if (2 * (P->scene->nmaterials + 1) > b->mat_cap && !material_rehash(P))
 		return SCENE_NONE;
 	size_t h = material_hash(&m) & (b->mat_cap - 1);

@@ -52,6 +52,7 @@ static const kw_entry keywords[] = {
 	{ "direction", TK_DIRECTION, 0 },
 	{ "disc", TK_DISC, 0 },
 	{ "div", TK_FUNC2, FN_DIV },
+	{ "emission", TK_EMISSION, 0 },
 	{ "exp", TK_FUNC1, FN_EXP },
 	{ "face_indices", TK_FACE_INDICES, 0 },
 	{ "fade_distance", TK_FADE_DISTANCE, 0 },
@@ -163,7 +164,7 @@ static const char *const unsupported[] = {
 	"cubic_spline", "cubic_wave", "cutaway_textures", "cylindrical", "datetime", "debug",
 	"declare", "default", "defined", "density", "density_file", "density_map", "dents",
 	"deprecated", "df3", "difference", "dispersion", "dispersion_samples", "dist_exp",
-	"distance", "double_illuminate", "eccentricity", "else", "elseif", "emission", "end",
+	"distance", "double_illuminate", "eccentricity", "else", "elseif", "end",
 	"error", "error_bound", "evaluate", "expand_thresholds", "exponent", "exterior", "extinction",
 	"facets", "fade_color", "fade_colour", "falloff", "falloff_angle", "fclose", "file_exists",
 	"filter", "final_clock", "final_frame", "fisheye", "flatness", "flip", "focal_point", "fog",
@@ -294,7 +295,7 @@ const char *const *kw_all(size_t *n)
 		"atanh", "background", "bitwise_and", "bitwise_or", "bitwise_xor", "blue", "box",
 		"camera", "ceil", "circular", "color", "colour", "concat", "cone", "cos", "cosh",
 		"cylinder", "degrees", "diffuse", "dimension_size", "dimensions", "direction",
-		"disc", "div", "exp", "face_indices", "fade_distance", "fade_power", "false",
+		"disc", "div", "emission", "exp", "face_indices", "fade_distance", "fade_power", "false",
 		"file", "finish", "floor", "global_settings", "green", "hollow", "int", "inverse",
 		"jitter", "light_source", "ln", "location", "log", "look_at", "matrix", "max",
 		"mesh", "mesh2", "min", "mod", "no", "no_image", "no_reflection", "no_shadow",
@@ -336,7 +337,7 @@ static const char *const mesh2_words[] = { "vertex_vectors", "normal_vectors", "
 static const char *const light_words[] = { "area_light", "area_illumination", "adaptive", "jitter",
 	"circular", "orient", "fade_distance", "fade_power", "two_sided", "color", "colour", "rgb", XFORMS };
 static const char *const pigment_words[] = { "color", "colour", "rgb", XFORMS };
-static const char *const finish_words[] = { "diffuse", "ambient", "albedo" };
+static const char *const finish_words[] = { "diffuse", "ambient", "albedo", "emission" };
 static const char *const texture_words[] = { "pigment", "finish", XFORMS };
 static const char *const transform_words[] = { XFORMS, "inverse" };
 static const char *const global_words[] = { "assumed_gamma", "ambient_light", "tessellation" };

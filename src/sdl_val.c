@@ -896,6 +896,8 @@ sdl_tex val_texture_merge(sdl_tex a, sdl_tex b)
 		a.diffuse = b.diffuse;
 	if (b.given & TEX_AMBIENT)
 		a.ambient = b.ambient;
+	if (b.given & TEX_EMISSION)
+		memcpy(a.emission, b.emission, sizeof a.emission);
 	a.given |= b.given;
 	return a;
 }
@@ -910,6 +912,8 @@ sdl_tex val_texture_whole(sdl_tex t, unsigned parts)
 		t.diffuse = TEX_DEFAULT_DIFFUSE;
 	if (missing & TEX_AMBIENT)
 		t.ambient = TEX_DEFAULT_AMBIENT;
+	if (missing & TEX_EMISSION)
+		memset(t.emission, 0, sizeof t.emission);
 	t.given |= parts;
 	return t;
 }
@@ -969,5 +973,23 @@ sdl_tex val_finish_number(sdl_state *P, sdl_tex t, unsigned part, const sdl_valu
 	else
 		t.ambient = (float)x;
 	t.given |= part;
+	return t;
+}
+
+/* A finish with emission set to v: a float (a grey) or a colour, each part >= 0. */
+sdl_tex val_finish_emission(sdl_state *P, sdl_tex t, const sdl_value *v, const diag_loc *at)
+{
+	float c[3];
+	if (!val_to_rgb(P, v, at, "emission", c))
+		return t;
+	if (!(c[0] >= 0 && c[1] >= 0 && c[2] >= 0)) {
+		if (v->type == VAL_FLOAT)
+			ERR(P, at, "emission must be >= 0, got %g", c[0]);
+		else
+			ERR(P, at, "emission must be >= 0 in each part, got <%g, %g, %g>", c[0], c[1], c[2]);
+		return t;
+	}
+	memcpy(t.emission, c, sizeof c);
+	t.given |= TEX_EMISSION;
 	return t;
 }

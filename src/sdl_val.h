@@ -35,11 +35,12 @@ typedef enum val_type {
 } val_type;
 
 /* Which parts of a texture are given. */
-enum val_tex_given { TEX_PIGMENT = 1u << 0, TEX_DIFFUSE = 1u << 1, TEX_AMBIENT = 1u << 2 };
-#define TEX_FINISH (TEX_DIFFUSE | TEX_AMBIENT)
+enum val_tex_given { TEX_PIGMENT = 1u << 0, TEX_DIFFUSE = 1u << 1, TEX_AMBIENT = 1u << 2, TEX_EMISSION = 1u << 3 };
+#define TEX_FINISH (TEX_DIFFUSE | TEX_AMBIENT | TEX_EMISSION)
 #define TEX_ALL (TEX_PIGMENT | TEX_FINISH)
 
-/* POV-Ray's default texture: pigment black, finish diffuse 0.6 ambient 0.1. */
+/* POV-Ray's default texture: pigment black, finish diffuse 0.6 ambient 0.1
+ * (emission 0). */
 #define TEX_DEFAULT_DIFFUSE 0.6f
 #define TEX_DEFAULT_AMBIENT 0.1f
 
@@ -48,6 +49,7 @@ typedef struct sdl_tex {
 	unsigned given;   /* val_tex_given bits */
 	float pigment[3];
 	float diffuse, ambient;
+	float emission[3];
 } sdl_tex;
 
 /* A value. Strings live in the parse's string store; declared objects and
@@ -208,5 +210,7 @@ sdl_tex val_texture_named(struct sdl_state *P, struct sym *s, const diag_loc *at
 sdl_tex val_texture_of(struct sdl_state *P, const sdl_value *v, const diag_loc *at, int kind);
 /* A finish with diffuse or ambient (part: TEX_DIFFUSE, TEX_AMBIENT) set to v. */
 sdl_tex val_finish_number(struct sdl_state *P, sdl_tex t, unsigned part, const sdl_value *v, const diag_loc *at);
+/* A finish with emission set to v, a float or a colour (POV-Ray 3.7). */
+sdl_tex val_finish_emission(struct sdl_state *P, sdl_tex t, const sdl_value *v, const diag_loc *at);
 
 #endif

@@ -28,7 +28,7 @@ void fx_init(scene *s)
 	s->materials = calloc(1, sizeof *s->materials);
 	if (!s->pos || !s->tris || !s->lights || !s->materials)
 		fx_fail("out of memory");
-	s->materials[0] = (scene_material){ { 1, 1, 1 }, 1, 0 };
+	s->materials[0] = (scene_material){ .pigment = { 1, 1, 1 }, .diffuse = 1, .ambient = 0 };
 	s->nmaterials = 1;
 }
 

@@ -48,8 +48,8 @@ static void fixture_geometry(fixture *f)
 	f->tris[2] = (scene_tri){ { 4, 5, 6 }, { 0, 1, 2 }, 1, 1, SCENE_TRI_SMOOTH };
 	f->tris[3] = flat_tri(7, 8, 9, 1, SCENE_TRI_NO_SHADOW);
 	f->s.ntris = 4;
-	f->mats[0] = (scene_material){ { 0.8f, 0.8f, 0.8f }, 1, 0 };
-	f->mats[1] = (scene_material){ { 0.8f, 0.3f, 0.2f }, 0.6f, 0.1f };
+	f->mats[0] = (scene_material){ .pigment = { 0.8f, 0.8f, 0.8f }, .diffuse = 1, .ambient = 0 };
+	f->mats[1] = (scene_material){ .pigment = { 0.8f, 0.3f, 0.2f }, .diffuse = 0.6f, .ambient = 0.1f };
 	f->s.nmaterials = 2;
 }
 
