@@ -119,7 +119,7 @@ void scn_error(SCN_LTYPE *lloc, struct sdl_state *P, const char *msg);
 %token RGB "rgb" RED "red" GREEN "green" BLUE "blue" DIFFUSE "diffuse" AMBIENT "ambient" ALBEDO "albedo"
 %token NO_SHADOW "no_shadow" OPEN "open" TESSELLATION "tessellation"
 %token NO_IMAGE "no_image" HOLLOW "hollow" NO_REFLECTION "no_reflection"
-%token AREA_ILLUMINATION "area_illumination" EMISSION "emission"
+%token AREA_ILLUMINATION "area_illumination" SHADOWLESS "shadowless" EMISSION "emission"
 %token GLOBAL_SETTINGS "global_settings" ASSUMED_GAMMA "assumed_gamma"
 %token AMBIENT_LIGHT "ambient_light" BACKGROUND "background"
 %token X "x" Y "y" Z "z" MIN "min" MAX "max" CONCAT "concat" STR "str"
@@ -399,6 +399,7 @@ light_mods
 	| light_mods CIRCULAR                   { $$ = obj_mods_flag(P, $1, OBJ_MOD_CIRCULAR, &@2); }
 	| light_mods ORIENT                     { $$ = obj_mods_flag(P, $1, OBJ_MOD_ORIENT, &@2); }
 	| light_mods TWO_SIDED                  { $$ = obj_mods_flag(P, $1, OBJ_MOD_TWO_SIDED, &@2); }
+	| light_mods SHADOWLESS                 { $$ = obj_mods_flag(P, $1, OBJ_MOD_SHADOWLESS, &@2); }
 	| light_mods AREA_ILLUMINATION          { $$ = obj_mods_area_illumination(P, $1, NULL, &@2); }
 	| light_mods AREA_ILLUMINATION aexpr    { $$ = obj_mods_area_illumination(P, $1, &$3, &@2); }
 	| light_mods error                      { $$ = $1; }

@@ -111,6 +111,8 @@ static void put_light(const scene_light *l, size_t i, FILE *f)
 		fputc(' ', f);
 		put_num(f, l->fade_power);
 	}
+	if (l->shadowless)
+		fputs(", shadowless", f);
 	fputc('\n', f);
 }
 

@@ -7,9 +7,9 @@
  * so POV-Ray sees penumbra's geometry and camera bit for bit.
  *
  * Lights, with light_model_povray (what --light-model povray renders):
- *   point light        light_source { <c> color rgb C [fade] }
+ *   point light        light_source { <c> color rgb C [shadowless] [fade] }
  *   area_light         light_source { <c> color rgb C area_light A1, A2, N1, N2
- *                      [adaptive n] [jitter] [circular] [orient] [fade] }
+ *                      [adaptive n] [jitter] [circular] [orient] [shadowless] [fade] }
  *   polygon_light      a parallelogram becomes an area light with axes along
  *                      two edges and a POV_POLYGON_GRID (or --pov-samples) grid;
  *                      a one-sided one is a spotlight of tightness 0 and radius
@@ -481,6 +481,8 @@ static void pov_write_source_end(pov_out *o, const pov_light_form *f, const scen
 		if (l->orient)
 			fputs("\torient\n", o->f);
 	}
+	if (l->shadowless)
+		fputs("\tshadowless\n", o->f);
 	if (f->fade) {
 		fputs("\tfade_distance ", o->f);
 		pov_num(o, f->fade_distance);

@@ -263,20 +263,32 @@ static void render_trace_sample(render_ctx *c, render_thread *t, int px, int py,
 	}
 }
 
+/* Shades one group with one light as if nothing blocked it: the unshadowed
+ * mode, and a shadowless light in every mode (fully visible, so V counts it
+ * as unoccluded). */
+static void render_shade_free(render_ctx *c, render_thread *t, size_t li, const shade_group *g)
+{
+	for (size_t i = 0; i < g->count; i++) {
+		const shade_point *p = &t->sorted[g->first + i];
+		double e = light_irradiance_free(&c->s->lights[li], p->p, p->ng, p->ns);
+		t->res[i] = (shade_result){ e, e, 1.0 };
+	}
+}
+
 /* Shades one group of points with one light through the mode's integrator. */
 static int render_shade_group(render_ctx *c, render_thread *t, size_t li, const shade_group *g)
 {
+	if (c->s->lights[li].shadowless) {
+		render_shade_free(c, t, li, g);
+		return 0;
+	}
 	switch (c->o->mode) {
 	case RENDER_EXACT:
 		return exact_shade_group(t->ex, li, g, t->sorted, t->res);
 	case RENDER_STOCHASTIC:
 		return stoch_shade_group(t->st, li, g, t->sorted, t->res);
 	case RENDER_UNSHADOWED:
-		for (size_t i = 0; i < g->count; i++) {
-			const shade_point *p = &t->sorted[g->first + i];
-			double e = light_irradiance_free(&c->s->lights[li], p->p, p->ng, p->ns);
-			t->res[i] = (shade_result){ e, e, 1.0 };
-		}
+		render_shade_free(c, t, li, g);
 		return 0;
 	}
 	return -1;
@@ -447,7 +459,7 @@ static int render_estimate_tile(void *ctx, int thread, size_t job)
 			cost += 1;
 			for (size_t li = 0, n = 0; li < c->s->nlights && n < RENDER_PROBE_LIGHTS; li++) {
 				const scene_light *l = &c->s->lights[li];
-				if (l->kind == SCENE_LIGHT_POINT || l->nverts < 3)
+				if (l->kind == SCENE_LIGHT_POINT || l->nverts < 3 || l->shadowless)
 					continue;
 				n++;
 				cost += render_probe_penumbra(c, l, p) ? RENDER_PENUMBRA_COST : 0;

@@ -73,6 +73,7 @@ typedef struct scene_light {
 	uint32_t *part_first;
 	size_t nparts;
 	bool two_sided;   /* emits from both faces (always true for area_light) */
+	bool shadowless;  /* POV-Ray's shadowless: lights everything as if nothing blocked it */
 	/* area_light parameters, kept for the stochastic mode and the POV-Ray export */
 	v3 axis1, axis2;  /* full edge vectors */
 	int n1, n2;       /* sample grid (1 x 1 for point and polygon lights) */

@@ -111,6 +111,7 @@ static const kw_entry keywords[] = {
 	{ "rotate", TK_ROTATE, 0 },
 	{ "scale", TK_SCALE, 0 },
 	{ "select", TK_SELECT, 0 },
+	{ "shadowless", TK_SHADOWLESS, 0 },
 	{ "sin", TK_FUNC1, FN_SIN },
 	{ "sinh", TK_FUNC1, FN_SINH },
 	{ "sky", TK_SKY, 0 },
@@ -192,7 +193,7 @@ static const char *const unsupported[] = {
 	"radius", "rainbow", "ramp_wave", "rand", "range", "ratio", "read", "reciprocal",
 	"recursion_limit", "reflection", "reflection_exponent", "refraction", "render", "repeat",
 	"rgbf", "rgbft", "rgbt", "ripples", "roughness", "samples", "save_file", "scallop_wave",
-	"scattering", "seed", "shadowless", "sine_wave", "sint16be", "sint16le",
+	"scattering", "seed", "sine_wave", "sint16be", "sint16le",
 	"sint32be", "sint32le", "sint8", "size", "sky_sphere", "slice", "slope", "slope_map",
 	"smooth", "solid", "spacing", "specular", "sphere_sweep", "spherical", "spiral1",
 	"spiral2", "spline", "split_union", "spotlight", "spotted", "sqr", "square", "srgb", "srgbf",
@@ -301,7 +302,7 @@ const char *const *kw_all(size_t *n)
 		"mesh", "mesh2", "min", "mod", "no", "no_image", "no_reflection", "no_shadow",
 		"normal_indices", "normal_vectors", "object", "off", "on", "open", "orient",
 		"perspective", "pi", "pigment", "plane", "polygon", "polygon_light", "pow",
-		"radians", "red", "rgb", "right", "rotate", "scale", "select", "sin", "sinh",
+		"radians", "red", "rgb", "right", "rotate", "scale", "select", "shadowless", "sin", "sinh",
 		"sky", "smooth_triangle", "sphere", "sqrt", "str", "strcmp", "strlen", "tan",
 		"tanh", "tessellation", "texture", "transform", "translate", "triangle", "true",
 		"two_sided", "union", "up", "val", "vaxis_rotate", "vcross", "vdot",
@@ -335,7 +336,7 @@ static const char *const mesh_words[] = { "triangle", "smooth_triangle", "file",
 static const char *const mesh2_words[] = { "vertex_vectors", "normal_vectors", "face_indices",
 	"normal_indices", MODS };
 static const char *const light_words[] = { "area_light", "area_illumination", "adaptive", "jitter",
-	"circular", "orient", "fade_distance", "fade_power", "two_sided", "color", "colour", "rgb", XFORMS };
+	"circular", "orient", "fade_distance", "fade_power", "two_sided", "shadowless", "color", "colour", "rgb", XFORMS };
 static const char *const pigment_words[] = { "color", "colour", "rgb", XFORMS };
 static const char *const finish_words[] = { "diffuse", "ambient", "albedo", "emission" };
 static const char *const texture_words[] = { "pigment", "finish", XFORMS };

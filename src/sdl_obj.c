@@ -747,6 +747,7 @@ static sdl_obj *light_new(sdl_state *P, scene_light_kind kind, const float colou
 		l->circular = g & (1u << OBJ_MOD_CIRCULAR);
 		l->orient = g & (1u << OBJ_MOD_ORIENT);
 		l->two_sided = g & (1u << OBJ_MOD_TWO_SIDED);
+		l->shadowless = g & (1u << OBJ_MOD_SHADOWLESS);
 		l->fade_distance = g & (1u << OBJ_MOD_FADE_DISTANCE) ? m->fade_distance : 0;
 		l->fade_power = g & (1u << OBJ_MOD_FADE_POWER) ? m->fade_power : 0;
 		apply_common(o, m);
