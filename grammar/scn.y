@@ -296,7 +296,7 @@ object
 	| LIGHT_SOURCE '{' expr COLOR aexpr light_mods '}' { $$ = obj_light(P, &$3, &@3, &$5, &@5, $6, &@1); }
 	| LIGHT_SOURCE '{' expr RGB aexpr light_mods '}'   { $5 = val_rgb(P, &$5, &@5); $$ = obj_light(P, &$3, &@3, &$5, &@5, $6, &@1); }
 	| LIGHT_SOURCE '{' expr named_colour light_mods '}' { $$ = obj_light(P, &$3, &@3, &$4, &@4, $5, &@1); }
-	| LIGHT_SOURCE '{' expr light_mods '}'   { $$ = obj_light_uncoloured(P, &@3, $4); }
+	| LIGHT_SOURCE '{' expr light_mods '}'   { $$ = obj_light_named(P, &$3, &@3, $4, &@1); }
 	| POLYGON_LIGHT '{' expr points light_mods '}'    { $$ = obj_polygon_light(P, &$3, &@3, $4, NULL, NULL, $5, &@1); }
 	| POLYGON_LIGHT '{' expr points COLOR aexpr light_mods '}' { $$ = obj_polygon_light(P, &$3, &@3, $4, &$6, &@6, $7, &@1); }
 	| POLYGON_LIGHT '{' expr points RGB aexpr light_mods '}' { $6 = val_rgb(P, &$6, &@6); $$ = obj_polygon_light(P, &$3, &@3, $4, &$6, &@6, $7, &@1); }

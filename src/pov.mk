@@ -8,4 +8,4 @@ tests_pov_export_SOURCES = tests/pov/export.c tests/tap.h
 tests_pov_export_LDADD = $(PENUMBRA_LIBS)
 EXTRA_DIST += tests/pov.sh tests/pov/box.scn tests/pov/sphere.scn tests/pov/camera.scn \
 	tests/pov/lights.scn tests/pov/shapes.inc tests/pov/directives.scn tests/pov/functions.scn \
-	tests/pov/no-image.scn bench/pov-compare
+	tests/pov/no-image.scn tests/pov/features.scn bench/pov-compare

@@ -806,7 +806,7 @@ done:
 
 /* light_source { centre ... } with no colour: one error, unless one was
  * already reported within the light (a broken modifier). */
-sdl_obj *obj_light_uncoloured(sdl_state *P, const diag_loc *centre_at, obj_mods *mods)
+static sdl_obj *light_uncoloured(sdl_state *P, const diag_loc *centre_at, obj_mods *mods)
 {
 	const diag_loc *e = &P->diag.last_error;
 	bool inside = e->src && e->src->file == centre_at->src->file &&
@@ -817,6 +817,58 @@ sdl_obj *obj_light_uncoloured(sdl_state *P, const diag_loc *centre_at, obj_mods 
 			"light_source { <0, 10, 0> color rgb <1, 1, 1> }");
 	obj_mods_free(mods);
 	return NULL;
+}
+
+/* Checks that only transforms follow a declared light, as in POV-Ray (which
+ * reads its other light items there as errors). */
+static bool named_light_mods_ok(sdl_state *P, const obj_mods *m)
+{
+	static const struct { int mod; const char *name; } light_only[] = {
+		{ OBJ_MOD_AREA, "area_light" }, { OBJ_MOD_ADAPTIVE, "adaptive" }, { OBJ_MOD_JITTER, "jitter" },
+		{ OBJ_MOD_CIRCULAR, "circular" }, { OBJ_MOD_ORIENT, "orient" },
+		{ OBJ_MOD_FADE_DISTANCE, "fade_distance" }, { OBJ_MOD_FADE_POWER, "fade_power" },
+		{ OBJ_MOD_TWO_SIDED, "two_sided" }, { OBJ_MOD_SHADOWLESS, "shadowless" } };
+	if (m && m->area_failed)
+		return false;
+	for (size_t i = 0; m && i < sizeof light_only / sizeof light_only[0]; i++)
+		if (m->given & (1u << light_only[i].mod)) {
+			ERR(P, &m->at[light_only[i].mod], "after a declared light POV-Ray takes only transforms: "
+			    "give '%s' in the light's #declare", light_only[i].name);
+			return false;
+		}
+	return true;
+}
+
+/* The light_source that t is (or refers to), or NULL after reporting that it
+ * is none: a polygon_light or another object. */
+static sdl_obj *named_light_target(sdl_state *P, sdl_obj *t, const char *name, const diag_loc *at)
+{
+	const sdl_obj *o = t;
+	while (o->kind == OBJ_REF)
+		o = o->ref;
+	if (o->kind == OBJ_LIGHT && o->light->kind != SCENE_LIGHT_POLYGON)
+		return t;
+	if (o->kind == OBJ_LIGHT)
+		ERR(P, at, "'%s' is a polygon_light, not a light_source: use object { %s ... }", name, name);
+	else
+		ERR(P, at, "'%s' is a %s, not a light_source: use object { %s ... }", name, o->name, name);
+	return NULL;
+}
+
+/* light_source { Name [transforms] }: a new reference to a declared
+ * light_source, moved by the transforms, as POV-Ray copies a light
+ * identifier; any other value is a position without its colour. */
+sdl_obj *obj_light_named(sdl_state *P, const sdl_value *v, const diag_loc *v_at, obj_mods *mods, const diag_loc *kw)
+{
+	if (v->type != VAL_OBJECT)
+		return light_uncoloured(P, v_at, mods);
+	const sym_binding *b = sym_lookup(&P->syms, v->u.sym);
+	sdl_obj *t = b && b->obj ? named_light_target(P, b->obj, v->u.sym->name, v_at) : NULL;
+	sdl_obj *o = NULL;
+	if (t && named_light_mods_ok(P, mods) && (o = obj_ref_to(P, t, kw)) && mods)
+		apply_common(o, mods);
+	obj_mods_free(mods);
+	return o;
 }
 
 /* Reverses the order of n points: a polygon_light emits on the side from which

@@ -152,8 +152,11 @@ sdl_obj *obj_finish(struct sdl_state *P, sdl_obj *o, obj_mods *mods);
 /* light_source { centre, colour ... } (point or area light, by the modifiers). */
 sdl_obj *obj_light(struct sdl_state *P, const sdl_value *centre, const diag_loc *centre_at,
 		   const sdl_value *colour, const diag_loc *colour_at, obj_mods *mods, const diag_loc *kw);
-/* light_source { centre ... } without its colour: reported, and no light. */
-sdl_obj *obj_light_uncoloured(struct sdl_state *P, const diag_loc *centre_at, obj_mods *mods);
+/* light_source { v ... }: a copy of the declared light_source v names, moved
+ * by the transforms after it; any other v is a position without its colour:
+ * reported, and no light. */
+sdl_obj *obj_light_named(struct sdl_state *P, const sdl_value *v, const diag_loc *v_at, obj_mods *mods,
+			 const diag_loc *kw);
 /* polygon_light { v1, v2, ... colour ... }. */
 sdl_obj *obj_polygon_light(struct sdl_state *P, const sdl_value *first, const diag_loc *first_at,
 			   obj_list *rest, const sdl_value *colour, const diag_loc *colour_at,

@@ -79,6 +79,12 @@ tap_check "--pov-samples 17 keeps a side of 1 under --light-model povray" grep -
 export_pov "$data/grid-one.scn" "$T/grid-one-phys17.pov" --pov-samples 17
 tap_check "... and makes it 17 x 17 for the physical model's square" grep -q ', 17, 17$' "$T/grid-one-phys17.pov"
 
+# shadowless and emission are exported (no POV-Ray needed).
+export_pov "$data/features.scn" "$T/features-x.pov" --light-model povray
+tap_result $? "features.scn exports"
+tap_check "the shadowless light is exported shadowless" [ "$(count '^	shadowless$' "$T/features-x.pov")" -eq 1 ]
+tap_check "... and the emissions of both slabs" [ "$(count ' emission rgb <' "$T/features-x.pov")" -eq 2 ]
+
 if [ -z "$povray" ]; then
 	tap_skip "exported scenes render in POV-Ray" "povray not installed"
 	tap_skip "POV-Ray converges to --light-model povray" "povray not installed"
@@ -174,6 +180,40 @@ seen=$(over_of "$T/no-image-pen.exr" "$T/seen-pen.exr")
 tap_diag "no-image.scn as it is: ${over:-?} pixels differ in POV-Ray; without no_image ${seen:-?}"
 tap_check "... and POV-Ray's own render is close to penumbra's (< 100 pixels differ)" [ "${over:-100}" -lt 100 ]
 tap_check "... while without no_image more than 1000 pixels differ" [ "${seen:-0}" -gt 1000 ]
+
+# A shadowless area light, declared and moved by the light_source naming it,
+# and finish emission: POV-Ray's render of the scene as written and of its
+# export match penumbra's povray model to 0.01 at every pixel (the shadowless
+# light has no sampled shadow); without shadowless, or without emission,
+# penumbra's image is another.
+pen "$data/features.scn" "$T/features-pen.exr" --light-model povray
+tap_result $? "features.scn renders in penumbra"
+cp "$data/features.scn" "$T/features-orig.pov"
+pov features-orig.pov features-orig.exr
+tap_result $? "features.scn renders in POV-Ray as it is"
+tap_check "... without errors or warnings" pov_clean
+export_pov "$data/features.scn" "$T/features.pov" --light-model povray
+pov features.pov features-pov.exr
+tap_result $? "its export renders in POV-Ray"
+tap_check "... without errors or warnings" pov_clean
+orig=$(over_of "$T/features-pen.exr" "$T/features-orig.exr")
+exported=$(over_of "$T/features-pen.exr" "$T/features-pov.exr")
+tap_diag "features.scn: ${orig:-?} pixels differ from POV-Ray's render as written, ${exported:-?} from its export (max abs $(diff_of "$T/features-pen.exr" "$T/features-orig.exr" max_abs))"
+tap_check "features.scn: POV-Ray's shadowless light and emission render as penumbra's (0 pixels differ)" [ "${orig:--1}" -eq 0 ]
+tap_check "... and so does the export (0 pixels differ)" [ "${exported:--1}" -eq 0 ]
+sed 's/ shadowless//' "$data/features.scn" >"$T/shadowed.scn"
+sed 's/ emission [^}]*//' "$data/features.scn" >"$T/dull.scn"
+pen "$T/shadowed.scn" "$T/shadowed.exr" --light-model povray
+pen "$T/dull.scn" "$T/dull.exr" --light-model povray
+shadowed=$(over_of "$T/features-pen.exr" "$T/shadowed.exr")
+dull=$(over_of "$T/features-pen.exr" "$T/dull.exr")
+tap_diag "without shadowless ${shadowed:-?} pixels differ, without emission ${dull:-?}"
+tap_check "... while without shadowless more than 1000 pixels differ" [ "${shadowed:-0}" -gt 1000 ]
+tap_check "... and without emission more than 1000" [ "${dull:-0}" -gt 1000 ]
+export_pov "$data/features.scn" "$T/features-phys.pov"
+pov features-phys.pov features-phys.exr
+tap_result $? "features.scn's physical export renders in POV-Ray"
+tap_check "... without errors or warnings" pov_clean
 
 # The camera lines up: silhouettes lit by ambient light alone come out the
 # same in both renderers, at 16:9 and at another aspect.
