@@ -48,11 +48,14 @@ static void scene_box_add(v3 *lo, v3 *hi, bool *any, v3 p)
 	*any = true;
 }
 
-/* Bounds of the triangles, the lights and the camera's position; false when
- * there is none of them. */
+/* Bounds of the vertex positions, the lights and the camera's position; false
+ * when there is none of them (the positions are read once, where the
+ * triangles would read most three times over). */
 static bool scene_extent(const scene *s, v3 *lo, v3 *hi)
 {
-	bool any = scene_bounds(s, lo, hi);
+	bool any = false;
+	for (size_t i = 0; i < s->npos; i++)
+		scene_box_add(lo, hi, &any, s->pos[i]);
 	for (size_t i = 0; i < s->nlights; i++) {
 		scene_box_add(lo, hi, &any, s->lights[i].centre);
 		for (size_t k = 0; k < s->lights[i].nverts; k++)

@@ -140,7 +140,7 @@ void scene_free(scene *s);
 bool scene_bounds(const scene *s, v3 *lo, v3 *hi);
 
 /* The translation that brings a scene lying far from the origin for its size
- * to it (minus the centre of its triangles, lights and camera position), and
+ * to it (minus the centre of its vertices, lights and camera position), and
  * true; false when it is near enough as it is. Rays and Plücker lines far
  * from the origin lose the precision that shadows of small objects need. */
 bool scene_far_offset(const scene *s, v3 *d);
