@@ -933,6 +933,7 @@ int scn_lex(SCN_STYPE *val, SCN_LTYPE *at, sdl_state *P)
 		L->closed_errors = L->nblocks < LEX_BLOCKS ? L->block_errors[L->nblocks] : P->diag.nerrors;
 	}
 	L->prev_tok = tok;
+	L->call_failed = L->call_failed && tok == 0;
 	L->last_tok = tok;
 	L->last_val = *val;
 	L->last_at = *at;
@@ -1561,6 +1562,7 @@ static void call_macro(sdl_state *P, sym *s, const diag_loc *at)
 	const sym_macro *m = b ? b->mac : NULL;
 	size_t n = L->nargs - base;
 	if (r != 0 || P->diag.stop || !m) {
+		L->call_failed = r != 0;
 		drop_args(P, base);
 		return;
 	}
@@ -2435,6 +2437,8 @@ void scn_error(SCN_LTYPE *at, sdl_state *P, const char *msg)
 	}
 	if (L->last_tok != 0 && diag_follows_error(&P->diag, at))
 		return; /* most likely a consequence of that error: one message for one mistake */
+	if (L->last_tok == 0 && L->call_failed)
+		return; /* the end of the file after a call cut short there: reported with the call */
 	if (L->last_tok == TK_UNSUPPORTED && L->last_word) {
 		if (kw_is_directive_name(L->last_word))
 			diag_error(&P->diag, at, PN_EXIT_SCENE, "'%s' is a directive: write '#%s'", L->last_word,

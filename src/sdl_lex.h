@@ -118,6 +118,7 @@ typedef struct lex_state {
 	int macro_depth;             /* macros being called */
 	diag_calls calls;            /* and their calls, for the notes of messages */
 	bool calls_ended;            /* calls ended before the last token handed out */
+	bool call_failed;            /* a call's arguments failed, and no token was handed out since */
 	lex_arg *args;               /* arguments of the macro calls being read */
 	size_t nargs, capargs;
 	struct sym **params;         /* the parameters of the #macro being defined */
