@@ -911,6 +911,18 @@ static int off_header_counts(mesh_reader *r, off_header *h, long long *nv, long 
 	return off_edge_count(r);
 }
 
+/* Checks for text after the faces the header announces: the format ends the
+ * file there, so it is ignored, with a warning, as it most likely means a
+ * face count that is wrong. Always 0. */
+static int off_trailing(mesh_reader *r, long long nf)
+{
+	skip_space(r);
+	if (at_end(r))
+		return 0;
+	return rd_fail(r, PN_EXIT_OK, "more lines after the %lld face%s that the header announces, "
+		       "ignored (is the face count right?)", nf, nf == 1 ? "" : "s");
+}
+
 /* Parses a whole OFF file. */
 static int off_parse(mesh_reader *r)
 {
@@ -935,7 +947,7 @@ static int off_parse(mesh_reader *r)
 	for (long long i = 0; i < nf; i++)
 		if ((e = off_face(r, (size_t)nv, smooth)))
 			return e;
-	return 0;
+	return off_trailing(r, nf);
 }
 
 /* ---- PLY ---- */

@@ -47,7 +47,9 @@ int mesh_add_tri(mesh_data *m, uint32_t a, uint32_t b, uint32_t c, const uint32_
 /* Loads an OBJ, OFF or PLY file (format by extension, then by content) into
  * out, which is overwritten (and left empty on failure); returns PN_EXIT_OK,
  * or PN_EXIT_INPUT / PN_EXIT_RESOURCE (src/status.h) with a message
- * "path:line: what" in err (binary PLY: "path: byte N: what"). */
+ * "path:line: what" in err (binary PLY: "path: byte N: what"). After a
+ * load that succeeds err is empty, or holds a warning "path:line: what"
+ * (text ignored after an OFF file's faces). */
 int mesh_load(const char *path, mesh_data *out, char *err, size_t errlen);
 
 /* Loads a mesh from the bytes buf[0..len) (buf[len] must be readable and is

@@ -436,6 +436,8 @@ sdl_obj *obj_mesh_file(sdl_state *P, const sdl_value *name, const diag_loc *name
 		obj_release(o);
 		return NULL;
 	}
+	if (err[0])
+		diag_warning(&P->diag, name_at, "%s", err);
 	return o;
 }
 

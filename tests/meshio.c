@@ -158,12 +158,28 @@ static void test_off_variants(void)
 		char err[512] = "";
 		int e = load_text("v.off", cases[i].text, strlen(cases[i].text), &m, err, sizeof err);
 		bool ok = e == 0 && m.npos == 3 && m.ntri == 1 && pos_is(&m, 0, 0, 0, 0) && pos_is(&m, 2, 0, 1, 0) &&
-			  tri_is(&m, 0, 0, 1, 2);
+			  tri_is(&m, 0, 0, 1, 2) && err[0] == 0;
 		if (!ok)
 			tap_diag("%s: code %d \"%s\"", cases[i].what, e, err);
 		tap_ok(ok, "OFF: %s", cases[i].what);
 		mesh_data_free(&m);
 	}
+}
+
+/* Face lines after the announced count: the mesh of the announced faces,
+ * and a warning at the first line after them. */
+static void test_off_trailing(void)
+{
+	const char *text = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n\n# more\n3 0 2 1\n";
+	mesh_data m;
+	char err[512];
+	int e = load_text("more.off", text, strlen(text), &m, err, sizeof err);
+	tap_ok(e == 0 && m.ntri == 1 && tri_is(&m, 0, 0, 1, 2), "OFF: faces after the count are left out");
+	tap_ok(strncmp(err, "more.off:9: more lines after the 1 face that the header announces", 65) == 0,
+	       "OFF: and a warning names the line after the faces");
+	if (strncmp(err, "more.off:9:", 11) != 0)
+		tap_diag("got \"%s\"", err);
+	mesh_data_free(&m);
 }
 
 /* The unit cube from quads in OFF: watertight and of volume 1. */
@@ -194,6 +210,7 @@ static void test_off(void)
 	tap_ok(e == 0 && m.ntri == 1 && pos_is(&m, 2, 0, 1, 0), "OFF: counts on the header line, vertices on one line");
 	mesh_data_free(&m);
 	test_off_variants();
+	test_off_trailing();
 }
 
 /* Checks m against the tetrahedron of tetra.ply (positions and faces). */
