@@ -1077,8 +1077,15 @@ static int ply_format(mesh_reader *r, ply_header *h)
 		r->p = w;
 		return rd_expected(r, "ascii, binary_little_endian or binary_big_endian");
 	}
-	header_word(r, &w);
-	return 0;
+	n = header_word(r, &w);
+	if (word_is(w, n, "1.0"))
+		return 0;
+	r->p = w;
+	if (n == 0)
+		return rd_expected(r, "the format version 1.0");
+	char t[112];
+	return rd_fail(r, PN_EXIT_INPUT, "unknown PLY format version %s (penumbra reads version 1.0)",
+		       token_text(w, r->end, t));
 }
 
 /* Parses one header line; 1 after end_header, 0 otherwise, or an exit code. */

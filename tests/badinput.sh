@@ -186,6 +186,7 @@ off-faces  | 4 | huge.off:3: vertex count 3 and face count 1000000000000 need mo
 obj-huge-index | 4 | ^hugeidx.scn:2:13: error: cannot load the model: hugeidx.obj:5: vertex index 99999999999999999999 out of range (3 defined so far) | | hugeidx.scn
 off-huge-index | 4 | ^hugeoffidx.scn:2:13: error: cannot load the model: hugeidx.off:7: a vertex index is too large: 99999999999999999999 | | hugeoffidx.scn
 obj-nan    | 4 | nan.obj:2: a vertex coordinate is not finite | | nanobj.scn
+ply-version | 4 | =plyversion.scn:2:13: error: cannot load the model: v2.ply:2: unknown PLY format version '"'"'2.0'"'"' (penumbra reads version 1.0) | | plyversion.scn
 off-more-faces | 0 | ^moreoff.scn:2:13: warning: more.off:8: more lines after the 1 face that the header announces, ignored (is the face count right?) | | moreoff.scn
 dev-zero   | 4 | cannot load the model: /dev/zero: cannot read: not a regular file | | devzero.scn
 # Command line and files

@@ -460,6 +460,12 @@ static void test_errors(void)
 	expect_error("c.off", "OFF\n3 -1 0\n", IN, "c.off:2: the face count is negative: -1");
 	expect_error("c.off", "# no keyword\n3 x\n", IN, "c.off:2: expected the face count, found 'x'");
 
+	expect_error("v.ply", "ply\nformat ascii 2.0\nend_header\n", IN,
+		     "v.ply:2: unknown PLY format version '2.0' (penumbra reads version 1.0)");
+	expect_error("v.ply", "ply\nformat binary_little_endian 1.1\nend_header\n", IN,
+		     "v.ply:2: unknown PLY format version '1.1' (penumbra reads version 1.0)");
+	expect_error("v.ply", "ply\nformat ascii\nend_header\n", IN,
+		     "v.ply:2: expected the format version 1.0, found the end of the line");
 	const char *hdr = "ply\nformat ascii 1.0\n";
 	char text[1024];
 	snprintf(text, sizeof text, "%selement vertex 1000000000000\nproperty float x\nproperty float y\n"
