@@ -145,11 +145,44 @@ static int main_usage_error(const char *fmt, const char *arg)
 	return PN_EXIT_USAGE;
 }
 
+/* The end of the decimal digits at s. */
+static const char *main_digits(const char *s)
+{
+	while (*s >= '0' && *s <= '9')
+		s++;
+	return s;
+}
+
+/* True when the whole of s is a decimal number: [+-]digits, and with real
+ * [+-]digits[.digits] or [+-].digits, then [(e|E)[+-]digits] (no blanks,
+ * no hexadecimal, no inf or nan, as strtol and strtod would take). */
+static bool main_number_syntax(const char *s, bool real)
+{
+	s += *s == '+' || *s == '-';
+	const char *p = main_digits(s);
+	bool digits = p > s;
+	if (!real)
+		return digits && !*p;
+	if (*p == '.') {
+		const char *q = main_digits(p + 1);
+		digits = digits || q > p + 1;
+		p = q;
+	}
+	if (digits && (*p == 'e' || *p == 'E')) {
+		const char *e = p + 1 + (p[1] == '+' || p[1] == '-');
+		p = main_digits(e);
+		digits = p > e;
+	}
+	return digits && !*p;
+}
+
 /* Parses a whole decimal integer in [lo, hi]; false when it is not one. */
 static bool main_int(const char *s, long lo, long hi, long *out)
 {
 	char *end;
 	errno = 0;
+	if (!main_number_syntax(s, false))
+		return false;
 	long v = strtol(s, &end, 10);
 	if (errno || end == s || *end || v < lo || v > hi)
 		return false;
@@ -162,6 +195,8 @@ static bool main_real(const char *s, double *out)
 {
 	char *end;
 	errno = 0;
+	if (!main_number_syntax(s, true))
+		return false;
 	double v = strtod(s, &end);
 	if (errno || end == s || *end || !isfinite(v))
 		return false;
@@ -237,6 +272,21 @@ static int main_light_model_option(const char *arg, main_args *a)
 	return 0;
 }
 
+/* Applies --trace-pixel X,Y: two whole numbers from 0, nothing else. */
+static int main_trace_pixel_option(const char *arg, main_args *a)
+{
+	const char *comma = strchr(arg, ',');
+	char xs[32];
+	long x, y;
+	size_t n = comma ? (size_t)(comma - arg) : 0;
+	if (n < sizeof xs)
+		memcpy(xs, arg, n), xs[n] = 0;
+	if (!comma || n >= sizeof xs || !main_int(xs, 0, INT_MAX, &x) || !main_int(comma + 1, 0, INT_MAX, &y))
+		return main_usage_error("--trace-pixel: '%s' is not X,Y (two whole numbers from 0)", arg);
+	a->ro.trace_x = (int)x, a->ro.trace_y = (int)y, a->trace_pixel = true;
+	return 0;
+}
+
 /* Applies one option; returns 0, -1 to exit successfully, or an exit code. */
 static int main_option(int opt, const char *arg, main_args *a)
 {
@@ -272,13 +322,8 @@ static int main_option(int opt, const char *arg, main_args *a)
 	case 'x': a->stats = true; return 0;
 	case 'j': a->stats_json = arg; return 0;
 	case 'Q': a->trace_path = arg; return 0;
-	case 'K': {
-		int x, y, len = 0;
-		if (sscanf(arg, "%d,%d%n", &x, &y, &len) != 2 || arg[len] != '\0' || x < 0 || y < 0)
-			return main_usage_error("--trace-pixel: '%s' is not X,Y (two whole numbers from 0)", arg);
-		a->ro.trace_x = x, a->ro.trace_y = y, a->trace_pixel = true;
-		return 0;
-	}
+	case 'K':
+		return main_trace_pixel_option(arg, a);
 	case 'q': a->quiet = true; return 0;
 	case 'C': a->compare = true; return 0;
 	case 'X': a->export_pov = arg; return 0;

@@ -193,6 +193,7 @@ dev-zero   | 4 | cannot load the model: /dev/zero: cannot read: not a regular fi
 no-scene   | 4 | cannot read scene file '"'nope.scn'"': No such file or directory | | nope.scn
 scene-dir  | 4 | cannot read scene file '"'adir'"': not a regular file | | adir
 width-0    | 2 | ^penumbra: --width: '"'0'"' is not a whole number in 1..2147483647 | | -W 0 ok.scn
+exposure-hex | 2 | ^penumbra: --exposure: '"'0x1p1'"' is not a number in -64..64 | | --exposure 0x1p1 ok.scn
 huge-image | 2 | ^penumbra: image size 1000000x1000000 is beyond the limits | | -W 1000000 -H 1000000 ok.scn
 under-file | 5 | ^penumbra: cannot write afile/sub/out.png: | | -o afile/sub/out.png ok.scn
 under-proc | 5 | ^penumbra: cannot write /proc/penumbra-out.png: | | -o /proc/penumbra-out.png ok.scn
