@@ -293,9 +293,9 @@ cam_named
 object
 	: shape
 	| LIGHT_SOURCE '{' expr ',' expr light_mods '}'   { $$ = obj_light(P, &$3, &@3, &$5, &@5, $6, &@1); }
-	| LIGHT_SOURCE '{' expr COLOR aexpr light_mods '}' { $$ = obj_light(P, &$3, &@3, &$5, &@5, $6, &@1); }
-	| LIGHT_SOURCE '{' expr RGB aexpr light_mods '}'   { $5 = val_rgb(P, &$5, &@5); $$ = obj_light(P, &$3, &@3, &$5, &@5, $6, &@1); }
-	| LIGHT_SOURCE '{' expr named_colour light_mods '}' { $$ = obj_light(P, &$3, &@3, &$4, &@4, $5, &@1); }
+	| LIGHT_SOURCE '{' expr COLOR aexpr light_mods '}' { $$ = obj_light_coloured(P, &$3, &@3, &$5, &@5, $6, &@1); }
+	| LIGHT_SOURCE '{' expr RGB aexpr light_mods '}'   { $5 = val_rgb(P, &$5, &@5); $$ = obj_light_coloured(P, &$3, &@3, &$5, &@5, $6, &@1); }
+	| LIGHT_SOURCE '{' expr named_colour light_mods '}' { $$ = obj_light_coloured(P, &$3, &@3, &$4, &@4, $5, &@1); }
 	| LIGHT_SOURCE '{' expr light_mods '}'   { $$ = obj_light_named(P, &$3, &@3, $4, &@1); }
 	| POLYGON_LIGHT '{' expr points light_mods '}'    { $$ = obj_polygon_light(P, &$3, &@3, $4, NULL, NULL, $5, &@1); }
 	| POLYGON_LIGHT '{' expr points COLOR aexpr light_mods '}' { $$ = obj_polygon_light(P, &$3, &@3, $4, &$6, &@6, $7, &@1); }
@@ -402,6 +402,16 @@ light_mods
 	| light_mods SHADOWLESS                 { $$ = obj_mods_flag(P, $1, OBJ_MOD_SHADOWLESS, &@2); }
 	| light_mods AREA_ILLUMINATION          { $$ = obj_mods_area_illumination(P, $1, NULL, &@2); }
 	| light_mods AREA_ILLUMINATION aexpr    { $$ = obj_mods_area_illumination(P, $1, &$3, &@2); }
+	| light_mods NO_SHADOW                  { $$ = obj_mods_light_object(P, $1, OBJ_MOD_NO_SHADOW, &@2, NULL, NULL); }
+	| light_mods NO_IMAGE                   { $$ = obj_mods_light_object(P, $1, OBJ_MOD_NO_IMAGE, &@2, NULL, NULL); }
+	| light_mods NO_IMAGE aexpr             { $$ = obj_mods_light_object(P, $1, OBJ_MOD_NO_IMAGE, &@2, &$3, &@3); }
+	| light_mods HOLLOW                     { $$ = obj_mods_light_object(P, $1, OBJ_MOD_HOLLOW, &@2, NULL, NULL); }
+	| light_mods HOLLOW aexpr               { $$ = obj_mods_light_object(P, $1, OBJ_MOD_HOLLOW, &@2, &$3, &@3); }
+	| light_mods NO_REFLECTION              { $$ = obj_mods_light_object(P, $1, OBJ_MOD_NO_REFLECTION, &@2, NULL, NULL); }
+	| light_mods NO_REFLECTION aexpr        { $$ = obj_mods_light_object(P, $1, OBJ_MOD_NO_REFLECTION, &@2, &$3, &@3); }
+	| light_mods pigment                    { $$ = obj_mods_light_object(P, $1, OBJ_MOD_PIGMENT, &@2, NULL, NULL); }
+	| light_mods finish                     { $$ = obj_mods_light_object(P, $1, OBJ_MOD_FINISH, &@2, NULL, NULL); }
+	| light_mods texture                    { $$ = obj_mods_light_object(P, $1, OBJ_MOD_TEXTURE, &@2, NULL, NULL); }
 	| light_mods error                      { $$ = $1; }
 	;
 

@@ -724,6 +724,41 @@ static bool point_light_ok(sdl_state *P, const obj_mods *m)
 	return true;
 }
 
+/* The object modifiers that a light's items may hold, and their keywords. */
+static const struct { int mod; const char *name; } light_object_mods[] = {
+	{ OBJ_MOD_NO_SHADOW, "no_shadow" }, { OBJ_MOD_NO_IMAGE, "no_image" }, { OBJ_MOD_HOLLOW, "hollow" },
+	{ OBJ_MOD_NO_REFLECTION, "no_reflection" }, { OBJ_MOD_PIGMENT, "pigment" },
+	{ OBJ_MOD_FINISH, "finish" }, { OBJ_MOD_TEXTURE, "texture" } };
+
+/* The entry of light_object_mods given in m, and not in done (bits by
+ * entry), that is written first; -1 when there is none. */
+static int light_object_mod_next(const obj_mods *m, unsigned done)
+{
+	int first = -1;
+	for (int i = 0; m && i < (int)(sizeof light_object_mods / sizeof light_object_mods[0]); i++) {
+		const diag_loc *a = &m->at[light_object_mods[i].mod];
+		if (!(m->given & (1u << light_object_mods[i].mod)) || (done & (1u << i)))
+			continue;
+		const diag_loc *b = first < 0 ? NULL : &m->at[light_object_mods[first].mod];
+		if (!b || a->first_line < b->first_line ||
+		    (a->first_line == b->first_line && a->first_column < b->first_column))
+			first = i;
+	}
+	return first;
+}
+
+/* Checks that a light written out (not a declared one) has no object
+ * modifier among its items, which POV-Ray reads as an error there. */
+static bool light_object_mods_none(sdl_state *P, const obj_mods *m, const char *light)
+{
+	int i = light_object_mod_next(m, 0);
+	if (i < 0)
+		return true;
+	ERR(P, &m->at[light_object_mods[i].mod], "unexpected '%s': a %s takes no object modifiers (POV-Ray "
+	    "takes them only after a declared light's name, and ignores them)", light_object_mods[i].name, light);
+	return false;
+}
+
 /* A light object of a kind with its colour and modifiers (the light's own parts). */
 static sdl_obj *light_new(sdl_state *P, scene_light_kind kind, const float colour[3], const obj_mods *m,
 			  const diag_loc *kw)
@@ -783,7 +818,8 @@ sdl_obj *obj_light(sdl_state *P, const sdl_value *centre, const diag_loc *centre
 	bool ok = val_to_v3(P, centre, centre_at, "the position of the light", &c);
 	ok = val_to_rgb(P, colour, colour_at, "the light", rgb) && ok;
 	bool area = mods && (mods->given & (1u << OBJ_MOD_AREA));
-	if (!ok || (mods && mods->area_failed) || (!area && !point_light_ok(P, mods)))
+	if (!ok || (mods && mods->area_failed) || (!area && !point_light_ok(P, mods)) ||
+	    !light_object_mods_none(P, mods, "light_source"))
 		goto done;
 	if (mods && (mods->given & (1u << OBJ_MOD_TWO_SIDED))) {
 		ERR(P, &mods->at[OBJ_MOD_TWO_SIDED], "'two_sided' applies to polygon_light (area lights emit from both faces)");
@@ -834,11 +870,21 @@ static bool named_light_mods_ok(sdl_state *P, const obj_mods *m)
 		return false;
 	for (size_t i = 0; m && i < sizeof light_only / sizeof light_only[0]; i++)
 		if (m->given & (1u << light_only[i].mod)) {
-			ERR(P, &m->at[light_only[i].mod], "after a declared light POV-Ray takes only transforms: "
-			    "give '%s' in the light's #declare", light_only[i].name);
+			ERR(P, &m->at[light_only[i].mod], "after a declared light POV-Ray takes only transforms and "
+			    "object modifiers: give '%s' in the light's #declare", light_only[i].name);
 			return false;
 		}
 	return true;
+}
+
+/* Warns about each kind of object modifier after a declared light: POV-Ray
+ * takes them there, for the copy of the light, and ignores them. */
+static void named_light_object_mods(sdl_state *P, const obj_mods *m)
+{
+	unsigned done = 0;
+	for (int i; (i = light_object_mod_next(m, done)) >= 0; done |= 1u << i)
+		diag_warning(&P->diag, &m->at[light_object_mods[i].mod], "'%s' after a declared light is ignored, "
+			     "as in POV-Ray", light_object_mods[i].name);
 }
 
 /* The light_source that t is (or refers to), or NULL after reporting that it
@@ -867,10 +913,23 @@ sdl_obj *obj_light_named(sdl_state *P, const sdl_value *v, const diag_loc *v_at,
 	const sym_binding *b = sym_lookup(&P->syms, v->u.sym);
 	sdl_obj *t = b && b->obj ? named_light_target(P, b->obj, v->u.sym->name, v_at) : NULL;
 	sdl_obj *o = NULL;
-	if (t && named_light_mods_ok(P, mods) && (o = obj_ref_to(P, t, kw)) && mods)
+	if (t && named_light_mods_ok(P, mods) && (o = obj_ref_to(P, t, kw)) && mods) {
+		named_light_object_mods(P, mods);
 		apply_common(o, mods);
+	}
 	obj_mods_free(mods);
 	return o;
+}
+
+/* light_source { v colour ... }: see sdl_obj.h. */
+sdl_obj *obj_light_coloured(sdl_state *P, const sdl_value *v, const diag_loc *v_at, const sdl_value *colour,
+			    const diag_loc *colour_at, obj_mods *mods, const diag_loc *kw)
+{
+	if (v->type != VAL_OBJECT)
+		return obj_light(P, v, v_at, colour, colour_at, mods, kw);
+	diag_warning(&P->diag, colour_at, "a colour after a declared light is ignored, as in POV-Ray "
+		     "(\"Quick color belongs in texture\")");
+	return obj_light_named(P, v, v_at, mods, kw);
 }
 
 /* Reverses the order of n points: a polygon_light emits on the side from which
@@ -909,7 +968,7 @@ sdl_obj *obj_polygon_light(sdl_state *P, const sdl_value *first, const diag_loc 
 		ERR(P, &mods->at[OBJ_MOD_AREA], "'area_light' applies to light_source, not to polygon_light");
 		goto done;
 	}
-	if (!point_light_ok(P, mods))
+	if (!point_light_ok(P, mods) || !light_object_mods_none(P, mods, "polygon_light"))
 		goto done;
 	size_t n = rest->n + 1;
 	pts = malloc(n * sizeof *pts);
@@ -1106,6 +1165,22 @@ obj_mods *obj_mods_bool(sdl_state *P, obj_mods *m, int flag, const sdl_value *v,
 		return m;
 	if ((m = obj_mods_flag(P, m, flag, at)) && flag == OBJ_MOD_NO_IMAGE)
 		m->no_image = x != 0;
+	return m;
+}
+
+/* An object modifier among a light's items (see sdl_obj.h); the first of
+ * each kind is where messages point. */
+obj_mods *obj_mods_light_object(sdl_state *P, obj_mods *m, int flag, const diag_loc *at, const sdl_value *v,
+				const diag_loc *v_at)
+{
+	static const char *const names[] = { "no_image", "hollow", "no_reflection" };
+	double x;
+	if (v && !val_to_float(P, v, v_at, names[flag - OBJ_MOD_NO_IMAGE], &x))
+		return m;
+	if ((m = mods_get(P, m)) && !(m->given & (1u << flag))) {
+		m->given |= 1u << flag;
+		m->at[flag] = *at;
+	}
 	return m;
 }
 

@@ -34,7 +34,9 @@ enum obj_mod {
 	OBJ_MOD_NO_SHADOW, OBJ_MOD_OPEN, OBJ_MOD_TESSELLATION, OBJ_MOD_ADAPTIVE,
 	OBJ_MOD_FADE_DISTANCE, OBJ_MOD_FADE_POWER, OBJ_MOD_JITTER, OBJ_MOD_CIRCULAR,
 	OBJ_MOD_ORIENT, OBJ_MOD_TWO_SIDED, OBJ_MOD_AREA, OBJ_MOD_STURM, OBJ_MOD_NO_IMAGE,
-	OBJ_MOD_HOLLOW, OBJ_MOD_NO_REFLECTION, OBJ_MOD_SHADOWLESS, OBJ_MOD_COUNT
+	OBJ_MOD_HOLLOW, OBJ_MOD_NO_REFLECTION, OBJ_MOD_SHADOWLESS,
+	OBJ_MOD_PIGMENT, OBJ_MOD_FINISH, OBJ_MOD_TEXTURE, /* among a light's items only */
+	OBJ_MOD_COUNT
 };
 
 /* The modifiers written in one object or light, in order. */
@@ -153,10 +155,16 @@ sdl_obj *obj_finish(struct sdl_state *P, sdl_obj *o, obj_mods *mods);
 sdl_obj *obj_light(struct sdl_state *P, const sdl_value *centre, const diag_loc *centre_at,
 		   const sdl_value *colour, const diag_loc *colour_at, obj_mods *mods, const diag_loc *kw);
 /* light_source { v ... }: a copy of the declared light_source v names, moved
- * by the transforms after it; any other v is a position without its colour:
- * reported, and no light. */
+ * by the transforms after it (object modifiers there are ignored with a
+ * warning, as POV-Ray ignores them); any other v is a position without its
+ * colour: reported, and no light. */
 sdl_obj *obj_light_named(struct sdl_state *P, const sdl_value *v, const diag_loc *v_at, obj_mods *mods,
 			 const diag_loc *kw);
+/* light_source { v colour ... }: a point or area light, or, when v names a
+ * declared light, that light with the colour ignored (with a warning, as
+ * POV-Ray's "quick color" there). */
+sdl_obj *obj_light_coloured(struct sdl_state *P, const sdl_value *v, const diag_loc *v_at,
+			    const sdl_value *colour, const diag_loc *colour_at, obj_mods *mods, const diag_loc *kw);
 /* polygon_light { v1, v2, ... colour ... }. */
 sdl_obj *obj_polygon_light(struct sdl_state *P, const sdl_value *first, const diag_loc *first_at,
 			   obj_list *rest, const sdl_value *colour, const diag_loc *colour_at,
@@ -174,6 +182,12 @@ obj_mods *obj_mods_flag(struct sdl_state *P, obj_mods *m, int flag, const diag_l
 /* Adds a flag with POV-Ray's optional boolean (no_image, hollow, no_reflection;
  * v NULL when none is written: on). */
 obj_mods *obj_mods_bool(struct sdl_state *P, obj_mods *m, int flag, const sdl_value *v, const diag_loc *at);
+/* An object modifier among a light's items (no_shadow, no_image, hollow,
+ * no_reflection with v their optional boolean, or NULL; pigment, finish,
+ * texture): noted where it is written, to be ignored after a declared
+ * light's name as POV-Ray does, and an error in any other light. */
+obj_mods *obj_mods_light_object(struct sdl_state *P, obj_mods *m, int flag, const diag_loc *at,
+				const sdl_value *v, const diag_loc *v_at);
 /* area_illumination [Bool] of a light: off is POV-Ray's default, and what
  * penumbra renders; on is an error. */
 obj_mods *obj_mods_area_illumination(struct sdl_state *P, obj_mods *m, const sdl_value *v, const diag_loc *at);
