@@ -32,6 +32,6 @@ CLEANFILES += grammar/scn-dirs.h
 # Tests: golden files in tests/scn (ok/NAME.scn -> NAME.out, err/NAME.scn -> NAME.err).
 check_PROGRAMS += tests/sdl
 TESTS += tests/sdl tests/scn.sh
-tests_sdl_SOURCES = tests/sdl.c
+tests_sdl_SOURCES = tests/sdl.c tests/handscene.h
 tests_sdl_LDADD = $(PENUMBRA_LIBS)
 EXTRA_DIST += tests/scn.sh tests/scn

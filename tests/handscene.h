@@ -1,13 +1,15 @@
 /* tests/handscene.h: scenes built by hand for the unit tests: vertices,
  * triangles and objects appended to a scene model (aborting when out of
- * memory, as a test may). */
+ * memory, as a test may), or scene text parsed quietly. */
 #ifndef PENUMBRA_TESTS_HANDSCENE_H
 #define PENUMBRA_TESTS_HANDSCENE_H
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "scene.h"
+#include "sdl.h"
 
 /* Grows *arr to n elements of size sz, or stops the test. */
 static inline void *hand_grow(void *arr, size_t n, size_t sz)
@@ -43,6 +45,18 @@ static inline uint32_t hand_object(scene *s, const char *kind, size_t first)
 	for (size_t i = first; i < s->ntris; i++)
 		s->tris[i].object = (uint32_t)s->nobjects;
 	return (uint32_t)s->nobjects++;
+}
+
+/* Parses scene text into s (messages to a scratch stream); the exit code. */
+static inline int hand_parse(const char *text, scene *s)
+{
+	FILE *sink = tmpfile();
+	sdl_opts o = { NULL, 0, sink, true, 0, 0, 0 };
+	*s = (scene){ 0 };
+	int rc = sdl_load_buffer("test.scn", text, strlen(text), &o, s);
+	if (sink)
+		fclose(sink);
+	return rc;
 }
 
 #endif

@@ -23,5 +23,5 @@ tests_soup_LDADD = $(PENUMBRA_LIBS)
 # Pixel values of finish emission and shadowless lights, in every mode.
 check_PROGRAMS += tests/shading
 TESTS += tests/shading
-tests_shading_SOURCES = tests/shading.c tests/tap.h
+tests_shading_SOURCES = tests/shading.c tests/handscene.h tests/tap.h
 tests_shading_LDADD = $(PENUMBRA_LIBS)

@@ -8,21 +8,11 @@
 #include "sdl.h"
 #include "sdl_kw.h"
 #include "status.h"
+#include "handscene.h"
 #include "tap.h"
 
-/* Parses text (quietly, messages to a scratch stream) and returns the exit code. */
-static int parse(const char *text, scene *s)
-{
-	FILE *sink = tmpfile();
-	sdl_opts o = { NULL, 0, sink, true, 0, 0, 0 };
-	*s = (scene){ 0 };
-	int rc = sdl_load_buffer("test.scn", text, strlen(text), &o, s);
-	if (sink)
-		fclose(sink);
-	return rc;
-}
 
-/* Parses text like parse() and keeps the first line of its messages in msg. */
+/* Parses text like hand_parse() and keeps the first line of its messages in msg. */
 static int parse_msg(const char *text, scene *s, char *msg, int n)
 {
 	FILE *sink = tmpfile();
@@ -100,13 +90,13 @@ static void test_numbers(void)
 		char text[200];
 		snprintf(text, sizeof text, "light_source { <%s, 0, 0> color rgb 1 }", cases[i].text);
 		scene s;
-		int rc = parse(text, &s);
+		int rc = hand_parse(text, &s);
 		tap_ok(rc == PN_EXIT_OK && s.nlights == 1 && s.lights[0].centre.x == cases[i].want,
 		   "literal %s reads as %.17g", cases[i].text, cases[i].want);
 		scene_free(&s);
 	}
 	scene s;
-	tap_ok(parse("light_source { <1e400, 0, 0> color rgb 1 }", &s) == PN_EXIT_SCENE, "1e400 is an error");
+	tap_ok(hand_parse("light_source { <1e400, 0, 0> color rgb 1 }", &s) == PN_EXIT_SCENE, "1e400 is an error");
 }
 
 /* Bad input of every kind gives an error code, never a crash. */
@@ -117,7 +107,7 @@ static void test_bad_input(void)
 		"mesh2 { vertex_vectors { 1e12, <0,0,0> } }", "#include \"\"", "object { A }" };
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
 		scene s;
-		int rc = parse(bad[i], &s);
+		int rc = hand_parse(bad[i], &s);
 		tap_ok(rc == PN_EXIT_SCENE || rc == PN_EXIT_RESOURCE || rc == PN_EXIT_INPUT || (i == 0 && rc == PN_EXIT_OK),
 		   "bad input %zu gives exit code %d", i, rc);
 		tap_ok(s.ntris == 0 && s.tris == NULL, "and leaves the scene empty");
@@ -130,16 +120,16 @@ static void test_macros(void)
 {
 	scene s;
 	char msg[256];
-	int rc = parse("#macro Row(N) #for (I, 0, N - 1) box { <2 * I, 0, 0>, <2 * I + 1, 1, 1> } #end #end\n"
+	int rc = hand_parse("#macro Row(N) #for (I, 0, N - 1) box { <2 * I, 0, 0>, <2 * I + 1, 1, 1> } #end #end\n"
 		       "union { Row(10) }", &s);
 	tap_ok(rc == PN_EXIT_OK && s.ntris == 120, "a macro makes 10 boxes in a loop (%zu triangles)", s.ntris);
 	scene_free(&s);
-	rc = parse("#macro Sq(X) X * X #end\n#macro Set(V, X) #declare V = Sq(X); #end\n"
+	rc = hand_parse("#macro Sq(X) X * X #end\n#macro Set(V, X) #declare V = Sq(X); #end\n"
 		   "#declare A = 0; Set(A, 3)\nlight_source { <A, Sq(A + 1), 0> color rgb 1 }", &s);
 	tap_ok(rc == PN_EXIT_OK && s.nlights == 1 && s.lights[0].centre.x == 9 && s.lights[0].centre.y == 100,
 	       "a macro's value, and a parameter set by reference");
 	scene_free(&s);
-	rc = parse("#declare O = sphere { 0, 1 }\n#macro Put(T, D) object { T translate D } #end\n"
+	rc = hand_parse("#declare O = sphere { 0, 1 }\n#macro Put(T, D) object { T translate D } #end\n"
 		   "union { #for (I, 0, 99) Put(O, I * x) #end }", &s);
 	tap_ok(rc == PN_EXIT_OK && s.nobjects == 1 && s.ntris == 72000, "an object passed to 100 calls (%zu triangles)",
 	       s.ntris);
@@ -156,13 +146,13 @@ static void test_arrays(void)
 {
 	scene s;
 	char msg[256];
-	int rc = parse("#declare P = array[2][2] { { <0, 0, 0>, <3, 0, 0> }, { <0, 3, 0>, <3, 3, 0> } }\n"
+	int rc = hand_parse("#declare P = array[2][2] { { <0, 0, 0>, <3, 0, 0> }, { <0, 3, 0>, <3, 3, 0> } }\n"
 		       "#declare O = array[2] { sphere { 0, 1 }, box { -1, 1 } }\n"
 		       "union { #for (I, 0, 1) #for (J, 0, 1) object { O[J] translate P[I][J] } #end #end }", &s);
 	tap_ok(rc == PN_EXIT_OK && s.ntris == 2 * 720 + 2 * 12, "objects of an array placed from another (%zu triangles)",
 	       s.ntris);
 	scene_free(&s);
-	rc = parse("#declare A = array[4];\n#for (I, 0, 3) #declare A[I] = I * I; #end\n"
+	rc = hand_parse("#declare A = array[4];\n#for (I, 0, 3) #declare A[I] = I * I; #end\n"
 		   "light_source { <A[3], dimension_size(A, 1), dimensions(A)> color rgb 1 }", &s);
 	tap_ok(rc == PN_EXIT_OK && s.nlights == 1 && s.lights[0].centre.x == 9 && s.lights[0].centre.y == 4
 	       && s.lights[0].centre.z == 1, "elements set in a loop, and the array's sizes");
@@ -178,7 +168,7 @@ static void test_arrays(void)
 static void test_switch(void)
 {
 	scene s;
-	int rc = parse("#declare F = 0;\n#switch (2) #case (1) #declare F = F + 1; #case (2) #declare F = F + 10;\n"
+	int rc = hand_parse("#declare F = 0;\n#switch (2) #case (1) #declare F = F + 1; #case (2) #declare F = F + 10;\n"
 		       "#case (3) #declare F = F + 100; #break #else #declare F = F + 1000; #end\n"
 		       "#declare N = 0; #while (1) #declare N = N + 1; #if (N = 4) #break #end #end\n"
 		       "light_source { <F, N, 0> color rgb 1 }", &s);

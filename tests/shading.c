@@ -9,6 +9,7 @@
 #include "render.h"
 #include "sdl.h"
 #include "status.h"
+#include "handscene.h"
 #include "tap.h"
 
 #define SHADING_W 24
@@ -22,17 +23,6 @@
 	"plane { y, 0 pigment { rgb 0.8 } finish { diffuse 1 ambient 0 } }\n" \
 	"box { <-0.6, 1, -0.6>, <0.6, 1.2, 0.6> pigment { rgb <0.8, 0.3, 0.2> } %s }\n"
 
-/* Parses text quietly into s; the exit code. */
-static int shading_parse(const char *text, scene *s)
-{
-	FILE *sink = tmpfile();
-	sdl_opts o = { NULL, 0, sink, true, 0, 0, 0 };
-	*s = (scene){ 0 };
-	int rc = sdl_load_buffer("test.scn", text, strlen(text), &o, s);
-	if (sink)
-		fclose(sink);
-	return rc;
-}
 
 /* Renders text at SHADING_W x SHADING_H in a mode and light model; NULL on failure. */
 static img *shading_render(const char *text, render_mode mode, render_light_model model)
@@ -40,7 +30,7 @@ static img *shading_render(const char *text, render_mode mode, render_light_mode
 	scene s;
 	img *im = NULL;
 	char err[256];
-	if (shading_parse(text, &s) != PN_EXIT_OK)
+	if (hand_parse(text, &s) != PN_EXIT_OK)
 		return NULL;
 	render_opts o = render_defaults();
 	o.width = SHADING_W, o.height = SHADING_H, o.threads = 1, o.mode = mode, o.light_model = model;
