@@ -251,6 +251,7 @@ scene
 item
 	: object                                { build_add_object(P, $1); }
 	| CALL                                  { build_add_object(P, obj_call(P, $1.sym, &@1)); }
+	| IDENT                                 { sdl_obj *o; if (!obj_bare_named(P, val_ident_ref(&$1), &@1, &o)) { scn_error(&@1, P, "syntax error, unexpected identifier"); YYERROR; } build_add_object(P, o); }
 	| CAMERA '{' cam_items '}'              { build_camera(P, $3, &@1); }
 	| CAMERA '{' cam_named '}'              { build_camera(P, $3, &@1); }
 	| GLOBAL_SETTINGS '{' gs_items '}'
@@ -367,6 +368,7 @@ children
 	: %empty                                { $$ = obj_union_new(P, &@$); }
 	| children object                       { $$ = obj_union_add(P, $1, $2); lex_item_done(P); }
 	| children CALL                         { $$ = obj_union_add(P, $1, obj_call(P, $2.sym, &@2)); }
+	| children IDENT                        { sdl_obj *o; if (!obj_bare_named(P, val_ident_ref(&$2), &@2, &o)) { scn_error(&@2, P, "syntax error, unexpected identifier"); obj_release($1); YYERROR; } $$ = obj_union_add(P, $1, o); lex_item_done(P); }
 	;
 
 mods

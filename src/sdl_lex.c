@@ -2420,19 +2420,6 @@ static const diag_loc *unclosed_before_item(const lex_state *L)
 	return block == TK_UNION || block == TK_MESH ? NULL : &L->block_at[L->nblocks - 1];
 }
 
-/* True when the unexpected token is the name of a declared object where an
- * object may go (the scene, a union): it needs object { Name } there. */
-static bool bare_object_name(sdl_state *P)
-{
-	lex_state *L = L_OF(P);
-	if (L->last_tok != TK_IDENT || !L->last_val.id.sym)
-		return false;
-	if (L->nblocks > 0 && (L->nblocks > LEX_BLOCKS || L->blocks[L->nblocks - 1] != TK_UNION))
-		return false;
-	const sym_binding *b = sym_lookup(&P->syms, val_ident_ref(&L->last_val.id));
-	return b && b->obj;
-}
-
 /* Reports a syntax error (bison's message, reworded with the token's text). */
 void scn_error(SCN_LTYPE *at, sdl_state *P, const char *msg)
 {
@@ -2463,11 +2450,6 @@ void scn_error(SCN_LTYPE *at, sdl_state *P, const char *msg)
 	char exp[320], tok[80];
 	expected_part(msg, exp, sizeof exp);
 	token_words(L, tok, sizeof tok);
-	if (bare_object_name(P)) {
-		diag_error(&P->diag, at, PN_EXIT_SCENE, "unexpected %s: to place the declared object, write "
-			   "object { %s }", tok, L->last_val.id.sym->name);
-		return;
-	}
 	if (L->last_tok == TK_IDENT && L->last_text) {
 		char word[72], quoted[80];
 		snprintf(word, sizeof word, "%.*s", L->last_len > 64 ? 64 : (int)L->last_len, L->last_text);

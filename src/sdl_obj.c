@@ -654,6 +654,20 @@ sdl_obj *obj_ref_named(sdl_state *P, sym *s, const diag_loc *s_at, const diag_lo
 	return obj_ref_to(P, b->obj, kw);
 }
 
+/* A declared object's name alone where an object may go (the scene, a
+ * union), which POV-Ray takes as object { Name }: false when the name holds
+ * no object (a syntax error there); else true, with *out the reference (NULL
+ * when the declaration had errors). */
+bool obj_bare_named(sdl_state *P, sym *s, const diag_loc *at, sdl_obj **out)
+{
+	const sym_binding *b = sym_lookup(&P->syms, s);
+	*out = NULL;
+	if (!b || (b->val.type != VAL_ERROR && !b->obj))
+		return false;
+	*out = obj_ref_named(P, s, at, at);
+	return true;
+}
+
 /* A new reference to target. */
 sdl_obj *obj_ref_to(sdl_state *P, sdl_obj *target, const diag_loc *kw)
 {

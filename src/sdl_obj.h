@@ -132,6 +132,9 @@ sdl_obj *obj_mesh_new(struct sdl_state *P, const char *name, const diag_loc *at)
 sdl_obj *obj_mesh_triangle(struct sdl_state *P, sdl_obj *m, const sdl_value *args, const diag_loc *at, bool smooth);
 /* The check at the end of a mesh: it has a triangle, as POV-Ray requires. */
 sdl_obj *obj_mesh_done(struct sdl_state *P, sdl_obj *m);
+/* A declared object's name alone (the scene, a union), as object { Name }:
+ * false when the name holds no object; *out the reference. */
+bool obj_bare_named(struct sdl_state *P, struct sym *s, const diag_loc *at, sdl_obj **out);
 /* mesh { file "name" }: a model file, relative to the scene file. */
 sdl_obj *obj_mesh_file(struct sdl_state *P, const sdl_value *name, const diag_loc *name_at, const diag_loc *kw);
 /* One mesh2 section with its announced count; and the checks at the end. */
