@@ -287,29 +287,14 @@ int kw_is_directive_name(const char *name)
 	return find_sorted(name, strlen(name), directives, N_OF(directives), sizeof directives[0]) >= 0;
 }
 
-/* Every keyword of the language, for suggestions. */
-const char *const *kw_all(size_t *n)
+/* Every keyword of the language, for suggestions: their names into
+ * out[0 ..), at most cap of them; returns how many. */
+size_t kw_all(const char **out, size_t cap)
 {
-	static const char *const names[] = {
-		"abs", "acos", "acosh", "adaptive", "albedo", "ambient", "ambient_light", "angle",
-		"area_light", "array", "asc", "asin", "asinh", "assumed_gamma", "atan", "atan2",
-		"atanh", "background", "bitwise_and", "bitwise_or", "bitwise_xor", "blue", "box",
-		"camera", "ceil", "circular", "color", "colour", "concat", "cone", "cos", "cosh",
-		"cylinder", "degrees", "diffuse", "dimension_size", "dimensions", "direction",
-		"disc", "div", "emission", "exp", "face_indices", "fade_distance", "fade_power", "false",
-		"file", "finish", "floor", "global_settings", "green", "hollow", "int", "inverse",
-		"jitter", "light_source", "ln", "location", "log", "look_at", "matrix", "max",
-		"mesh", "mesh2", "min", "mod", "no", "no_image", "no_reflection", "no_shadow",
-		"normal_indices", "normal_vectors", "object", "off", "on", "open", "orient",
-		"perspective", "pi", "pigment", "plane", "polygon", "polygon_light", "pow",
-		"radians", "red", "rgb", "right", "rotate", "scale", "select", "shadowless", "sin", "sinh",
-		"sky", "smooth_triangle", "sphere", "sqrt", "str", "strcmp", "strlen", "tan",
-		"tanh", "tessellation", "texture", "transform", "translate", "triangle", "true",
-		"two_sided", "union", "up", "val", "vaxis_rotate", "vcross", "vdot",
-		"vertex_vectors", "vlength", "vnormalize", "vrotate", "x", "y", "yes", "z",
-	};
-	*n = N_OF(names);
-	return names;
+	size_t n = N_OF(keywords) < cap ? N_OF(keywords) : cap;
+	for (size_t i = 0; i < n; i++)
+		out[i] = keywords[i].name;
+	return n;
 }
 
 /* Every directive name supported. */

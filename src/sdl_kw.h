@@ -28,8 +28,10 @@ int kw_find(const char *name, size_t len, kw_entry *out);
 kw_directive kw_find_directive(const char *name, size_t len);
 /* True when name is a directive's name (used without '#'). */
 int kw_is_directive_name(const char *name);
-/* Every keyword of the language, for suggestions; *n gets the count. */
-const char *const *kw_all(size_t *n);
+/* Every keyword of the language, for suggestions: their names into out[0 ..),
+ * at most cap of them (KW_COUNT_MAX holds them all); returns how many. */
+#define KW_COUNT_MAX 256
+size_t kw_all(const char **out, size_t cap);
 /* Every directive name supported; *n gets the count. */
 const char *const *kw_directives(size_t *n);
 /* The words that may start an item inside the block opened after the keyword

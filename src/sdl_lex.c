@@ -2384,8 +2384,8 @@ static const char *keyword_suggestion(lex_state *L, const char *word)
 	const char *const *words = kw_block_words(block, &n);
 	const char *best = words ? diag_closest(word, words, n) : NULL;
 	if (!best) {
-		words = kw_all(&n);
-		best = diag_closest(word, words, n);
+		const char *all[KW_COUNT_MAX];
+		best = diag_closest(word, all, kw_all(all, KW_COUNT_MAX));
 	}
 	return best;
 }

@@ -111,9 +111,8 @@ sdl_value val_named(sdl_state *P, sym *s, const diag_loc *at)
 	size_t n = sym_names(&P->syms, names, sizeof names / sizeof names[0]);
 	const char *best = diag_closest(s->name, names, n);
 	if (!best) {
-		size_t nk;
-		const char *const *kw = kw_all(&nk);
-		best = diag_closest(s->name, kw, nk);
+		const char *kw[KW_COUNT_MAX];
+		best = diag_closest(s->name, kw, kw_all(kw, KW_COUNT_MAX));
 	}
 	if (best)
 		ERR(P, at, "undeclared identifier '%s'; did you mean '%s'?", s->name, best);
